@@ -1,0 +1,51 @@
+"""A progress line for long runs: steps, displacement, force, elapsed and estimated time left."""
+from __future__ import annotations
+
+import sys
+import time
+
+
+class ProgressPrinter:
+    """Callable matching the solvers' progress(step, total_steps, displacement, force, elapsed_s).
+
+    On a terminal it rewrites one line; otherwise (logs, CI) it prints a line every `every_s` seconds.
+    """
+
+    def __init__(self, label, stream=None, every_s=5.0):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.every_s = 0.25 if self.tty else every_s
+        self._last = -1e9
+        self.last_step = 0
+
+    def __call__(self, step, total_steps, displacement, force, elapsed_s):
+        self.last_step = step
+        now = time.monotonic()
+        if now - self._last < self.every_s and step < total_steps:
+            return
+        self._last = now
+        frac = step / total_steps if total_steps else 0.0
+        left = elapsed_s * (1.0 - frac) / frac if frac > 0 else float("nan")
+        line = (f"{self.label}: step {step}/{total_steps} ({frac:5.1%})  travel {displacement * 1e3:6.2f} mm  "
+                f"F {force / 1e3:7.3f} kN  {elapsed_s:7.1f} s elapsed  ~{_fmt(left)} left")
+        if self.tty:
+            self.stream.write("\r" + line + "\033[K")
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def done(self):
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _fmt(seconds):
+    if seconds != seconds:
+        return "?"
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"

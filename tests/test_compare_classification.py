@@ -1,0 +1,45 @@
+"""Table 6 of the reference study, reproduced from Tables 3 and 4."""
+import pytest
+
+from compare.classify import classify, level
+from compare.study import study_report
+
+TABLE6 = {"bU": "middle", "b": "easy", "bD": "easy", "a": "middle", "aD": "difficult"}
+
+
+def test_table6_reproduced_for_all_five_layers(study):
+    rows = {r["layer"]: r for r in study_report(study)}
+    assert set(rows) == set(TABLE6)
+    for name, expected in TABLE6.items():
+        assert rows[name]["class"] == expected, name
+        assert rows[name]["published_class"] == expected, name
+
+
+def test_table6_fmax_is_the_mean_of_table4(study):
+    published = {"bU": 2.22, "b": 1.47, "bD": 1.85, "a": 1.86, "aD": 2.23}
+    for r in study_report(study):
+        # Table 6 rounds to 0.01 kN
+        assert r["fmax_kn"] == pytest.approx(published[r["layer"]], abs=0.005)
+
+
+def test_layer_b_strict_rule_disagrees_because_of_se(study):
+    rows = {r["layer"]: r for r in study_report(study)}
+    b = rows["b"]
+    assert b["class"] == "easy" and b["class_strict"] == "middle" and b["classes_disagree"]
+    assert "SE = 10.00" in b["class_note"] and "middle" in b["class_note"]
+    for name in ("bU", "bD", "a", "aD"):
+        assert not rows[name]["classes_disagree"]
+
+
+@pytest.mark.parametrize("criterion,value,expected", [
+    ("ucs_mpa", 40.0, "easy"), ("ucs_mpa", 40.01, "middle"), ("ucs_mpa", 80.0, "middle"), ("ucs_mpa", 80.1, "difficult"),
+    ("fmax_kn", 2.0, "easy"), ("fmax_kn", 4.0, "middle"), ("fmax_kn", 4.01, "difficult"),
+    ("se_kwh_m3", 5.0, "easy"), ("se_kwh_m3", 10.0, "middle"), ("se_kwh_m3", 10.5, "difficult"),
+])
+def test_band_edges_are_inclusive_upper_bounds(criterion, value, expected):
+    assert level(criterion, value) == expected
+
+
+def test_missing_se_is_ignored_by_strict_rule():
+    out = classify(30.0, 1.5, None)
+    assert out["class"] == out["class_strict"] == "easy" and not out["disagree"]

@@ -1,0 +1,62 @@
+"""Eq. 5 and 6 on the paper's own numbers, and the metrics of a synthetic history."""
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from compare import units
+from compare.metrics import mean_over, summarize_linear_cut, volume_linearity
+from compare.study import paper_arithmetic
+
+
+def test_se_and_icr_of_layer_b_from_the_papers_numbers():
+    se = units.specific_energy_kwh_m3(0.80 * units.KN, 20 * units.MM, 0.42 * units.CM3)
+    assert se == pytest.approx(10.582, abs=0.001)
+    assert units.icr_m3_h(se) == pytest.approx(15.12, abs=0.01)
+    # the paper's ICR of 16 m3/h is Eq. 6 applied to its rounded SE of 10
+    assert units.icr_m3_h(10.0) == pytest.approx(16.0)
+
+
+def test_tool_says_the_paper_rounded(study):
+    notes = {a["quantity"]: a for a in paper_arithmetic(study)}
+    se, icr, field = notes["se_kwh_m3"], notes["icr_m3_h"], notes["field_rate_m3_h"]
+    assert se["recomputed"] == pytest.approx(10.58, abs=0.005) and se["paper"] == 10.0
+    assert "10.58" in se["note"] and "rounded" in se["note"]
+    assert icr["recomputed"] == pytest.approx(15.1, abs=0.05) and icr["paper"] == 16.0
+    assert "15.1" in icr["note"] and "16" in icr["note"]
+    assert field["recomputed"] == pytest.approx(17.5)
+
+
+def test_icr_overridable_k_and_power():
+    assert units.icr_m3_h(8.0, energy_transfer_ratio=0.5, cutting_power_kw=320.0) == pytest.approx(20.0)
+
+
+def test_mean_over_is_displacement_weighted():
+    d = np.array([0.0, 1.0, 3.0])
+    f = np.array([0.0, 2.0, 2.0])
+    assert mean_over(d, f, start=1.0) == pytest.approx(2.0)
+    assert mean_over(d, f) == pytest.approx((1.0 + 4.0) / 3.0)
+
+
+def test_linear_cut_summary_on_a_known_history():
+    d = np.linspace(0.0, 0.02, 2001)
+    # sawtooth of period 2 mm between 0.4 and 1.6 kN, volume growing 21 mm3 per mm
+    phase = (d / 0.002) % 1.0
+    fc = 400.0 + 1200.0 * phase
+    hist = SimpleNamespace(displacement=d, force_cutting=fc, force_normal=0.9 * fc, force_side=np.zeros_like(d),
+                           cut_volume=21e-9 * d / 1e-3)
+    out = summarize_linear_cut(hist, steady_from=0.004)
+    assert out["fmax_kn"] == pytest.approx(1.6, rel=0.01)
+    assert out["fmean_kn"] == pytest.approx(1.0, rel=0.01)
+    assert out["fnormal_mean_kn"] == pytest.approx(0.9, rel=0.01)
+    assert out["volume_cm3"] == pytest.approx(0.42, rel=1e-6)
+    assert out["se_kwh_m3"] == pytest.approx(1.0e3 * 0.02 / 0.42e-6 / 3.6e6, rel=0.01)
+    assert out["volume_r2"] == pytest.approx(1.0, abs=1e-9)
+    assert out["n_cycles"] == 10         # ten teeth; the last sample is the tenth drop
+
+
+def test_volume_linearity_detects_a_curve():
+    d = np.linspace(0, 1, 50)
+    assert volume_linearity(d, d ** 4) < 0.9
+    assert math.isnan(volume_linearity(d, np.zeros_like(d)))
