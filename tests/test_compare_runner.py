@@ -1,0 +1,65 @@
+"""The solver plumbing of compare (docs/solver-api.md) driven by a closed-form stand-in solver."""
+import csv
+import json
+import sys
+
+import pytest
+
+from compare import runner
+from compare.errors import RockcutError
+
+import fake_solver
+
+
+@pytest.fixture
+def fake(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
+    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
+    fake_solver.CALLS["calibrate"] = 0
+    fake_solver.INTERRUPT_AT["step"] = None
+    return fake_solver
+
+
+def test_run_writes_result_and_history(study, fake, tmp_path):
+    out = tmp_path / "run"
+    summary = runner.run_test(study, "b", "dem", "linear_cut", "coarse", out, log=lambda *a: None)
+    result = json.loads((out / "result.json").read_text())
+    for key in ("method", "test", "layer", "fidelity", "seed", "fmax_kn", "fpeak_kn", "fmean_kn", "fnormal_mean_kn",
+                "fside_mean_kn", "volume_cm3", "se_kwh_m3", "icr_m3_h", "cracks_tensile", "cracks_shear",
+                "n_bodies", "steps", "wall_s"):
+        assert key in result, key
+    assert result["fmax_kn"] == pytest.approx(1.6, rel=0.01)
+    assert result["volume_cm3"] == pytest.approx(0.42, rel=1e-6)
+    assert result["se_kwh_m3"] == pytest.approx(summary["se_kwh_m3"])
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    assert list(rows[0]) == ["displacement_mm", "fc_kn", "fn_kn", "fs_kn", "volume_cm3", "cracks_tensile", "cracks_shear"]
+    assert float(rows[-1]["displacement_mm"]) == pytest.approx(20.0)
+    cal = json.loads((out / "calibration.json").read_text())
+    assert cal["ucs_mpa"] == pytest.approx(1.03 * 21.35) and cal["rel_error"]["ucs_mpa"] == pytest.approx(0.03)
+
+
+def test_calibration_is_cached_and_reused(study, fake, tmp_path):
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "one", log=lambda *a: None)
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "two", log=lambda *a: None)
+    assert fake.CALLS["calibrate"] == 1
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "three", seed=7, log=lambda *a: None)
+    assert fake.CALLS["calibrate"] == 2              # another seed is another packing: calibrate again
+
+
+def test_interrupted_run_leaves_partial_result(study, fake, tmp_path):
+    fake.INTERRUPT_AT["step"] = 300
+    out = tmp_path / "cut"
+    runner.run_test(study, "b", "dem", "linear_cut", "coarse", out, log=lambda *a: None)
+    result = json.loads((out / "result.json").read_text())
+    assert result["interrupted"] is True and result["steps"] == 3000
+    assert result["travel_mm"] == pytest.approx(20.0 * 299 / 1000)
+
+
+def test_bad_arguments_fail_before_any_work(study, fake, tmp_path):
+    out = tmp_path / "untouched"
+    with pytest.raises(RockcutError, match="--velocity"):
+        runner.run_test(study, "b", "dem", "linear_cut", "smoke", out, velocity=-1.0)
+    with pytest.raises(RockcutError, match="--resume"):
+        runner.run_test(study, "b", "dem", "linear_cut", "smoke", out, resume=True)
+    assert not out.exists() and fake.CALLS["calibrate"] == 0
