@@ -1,0 +1,76 @@
+"""Leapfrog (velocity Verlet with half-step velocities) for spheres, with Cundall local damping.
+
+    a_n = (f_n + f_damp) / m;  v_{n+1/2} = v_{n-1/2} + dt a_n;  x_{n+1} = x_n + dt v_{n+1/2}
+Rotations alike with I = 0.4 m r^2 (no gyroscopic term for spheres). Local damping per component:
+f_damp = -alpha |f| sign(v), with v estimated at time n as v_{n-1/2} + dt/2 a (as YADE does).
+Prescribed particles (fixmode 1: all translations and rotations; 2: z translation only) take their
+velocity from vpresc; the work their holder does is counted as external work.
+"""
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, adj_side,
+              fi, ti, tj, fw, tw, force_out, alpha, dt, pos_build):
+    """One step for all particles. Returns (kinetic energy, damping dissipation this step,
+    work of the holders of prescribed particles this step, max squared displacement since the
+    last neighbour build)."""
+    n = len(mass)
+    ke = 0.0
+    damp = 0.0
+    presc = 0.0
+    maxd2 = 0.0
+    for p in prange(n):
+        f0 = fw[p, 0]; f1 = fw[p, 1]; f2 = fw[p, 2]
+        t0 = tw[p, 0]; t1 = tw[p, 1]; t2 = tw[p, 2]
+        for e in range(adj_ptr[p], adj_ptr[p + 1]):
+            k = adj_k[e]
+            if adj_side[e] == 0:
+                f0 += fi[k, 0]; f1 += fi[k, 1]; f2 += fi[k, 2]
+                t0 += ti[k, 0]; t1 += ti[k, 1]; t2 += ti[k, 2]
+            else:
+                f0 -= fi[k, 0]; f1 -= fi[k, 1]; f2 -= fi[k, 2]
+                t0 += tj[k, 0]; t1 += tj[k, 1]; t2 += tj[k, 2]
+        force_out[p, 0] = f0; force_out[p, 1] = f1; force_out[p, 2] = f2
+        fm = fixmode[p]
+        m = mass[p]
+        I = inertia[p]
+        if fm == 1:
+            presc += -(f0 * vpresc[p, 0] + f1 * vpresc[p, 1] + f2 * vpresc[p, 2]) * dt
+            for c in range(3):
+                vel[p, c] = vpresc[p, c]
+                angvel[p, c] = 0.0
+        else:
+            ff = (f0, f1, f2)
+            tt = (t0, t1, t2)
+            for c in range(3):
+                if fm == 2 and c == 2:
+                    presc += -f2 * vpresc[p, 2] * dt
+                    vel[p, 2] = vpresc[p, 2]
+                    continue
+                f = ff[c]
+                v = vel[p, c]
+                vt = v + 0.5 * dt * f / m
+                sg = 1.0 if vt > 0.0 else (-1.0 if vt < 0.0 else 0.0)
+                fd = f - alpha * abs(f) * sg
+                vn = v + dt * fd / m
+                damp += alpha * abs(f) * sg * 0.5 * (v + vn) * dt
+                ke += 0.5 * m * v * vn
+                vel[p, c] = vn
+                t = tt[c]
+                w = angvel[p, c]
+                wt = w + 0.5 * dt * t / I
+                sg = 1.0 if wt > 0.0 else (-1.0 if wt < 0.0 else 0.0)
+                td = t - alpha * abs(t) * sg
+                wn = w + dt * td / I
+                damp += alpha * abs(t) * sg * 0.5 * (w + wn) * dt
+                ke += 0.5 * I * w * wn
+                angvel[p, c] = wn
+        d2 = 0.0
+        for c in range(3):
+            pos[p, c] += dt * vel[p, c]
+            dd = pos[p, c] - pos_build[p, c]
+            d2 += dd * dd
+        maxd2 = max(maxd2, d2)
+    return ke, damp, presc, maxd2

@@ -1,0 +1,129 @@
+"""Neighbour search: cell list over the particles' bounding box, pairs closer than r_i + r_j + skin.
+Pairs that are bonded (intact or broken) are excluded: they live in the bond list, so a bonded pair
+never also gets a contact force. Contact shear history is carried over from the previous list.
+"""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def find_pairs(pos, rad, reach, skin):
+    """All pairs (i < j) with |xi - xj| < reach (ri + rj) + skin. reach = 1 for contacts,
+    gamma for bonding."""
+    n = len(rad)
+    lo = np.empty(3); hi = np.empty(3)
+    for c in range(3):
+        lo[c] = pos[:, c].min() - 1e-12
+        hi[c] = pos[:, c].max() + 1e-12
+    cell = 2.0 * reach * rad.max() + skin
+    nc = np.empty(3, np.int64)
+    for c in range(3):
+        nc[c] = max(1, int((hi[c] - lo[c]) / cell))
+    head = -np.ones(nc[0] * nc[1] * nc[2], np.int64)
+    nxt = np.empty(n, np.int64)
+    cid = np.empty((n, 3), np.int64)
+    for p in range(n):
+        for c in range(3):
+            cid[p, c] = min(nc[c] - 1, int((pos[p, c] - lo[c]) / (hi[c] - lo[c]) * nc[c]))
+        h = (cid[p, 0] * nc[1] + cid[p, 1]) * nc[2] + cid[p, 2]
+        nxt[p] = head[h]
+        head[h] = p
+    cap = 8 * n + 16
+    out_i = np.empty(cap, np.int32)
+    out_j = np.empty(cap, np.int32)
+    m = 0
+    for p in range(n):
+        for ax in range(max(0, cid[p, 0] - 1), min(nc[0], cid[p, 0] + 2)):
+            for ay in range(max(0, cid[p, 1] - 1), min(nc[1], cid[p, 1] + 2)):
+                for az in range(max(0, cid[p, 2] - 1), min(nc[2], cid[p, 2] + 2)):
+                    q = head[(ax * nc[1] + ay) * nc[2] + az]
+                    while q >= 0:
+                        if q > p:
+                            dx = pos[q, 0] - pos[p, 0]
+                            dy = pos[q, 1] - pos[p, 1]
+                            dz = pos[q, 2] - pos[p, 2]
+                            s = reach * (rad[p] + rad[q]) + skin
+                            if dx * dx + dy * dy + dz * dz < s * s:
+                                if m == cap:
+                                    cap *= 2
+                                    a = np.empty(cap, np.int32); a[:m] = out_i[:m]; out_i = a
+                                    b = np.empty(cap, np.int32); b[:m] = out_j[:m]; out_j = b
+                                out_i[m] = p
+                                out_j[m] = q
+                                m += 1
+                        q = nxt[q]
+    return out_i[:m].copy(), out_j[:m].copy()
+
+
+@njit(cache=True)
+def csr_by_first(n, ii, jj):
+    """CSR of pairs by their first particle: ptr (n+1), partner (m), index (m)."""
+    m = len(ii)
+    cnt = np.zeros(n + 1, np.int64)
+    for k in range(m):
+        cnt[ii[k] + 1] += 1
+    for p in range(n):
+        cnt[p + 1] += cnt[p]
+    fill = cnt[:-1].copy()
+    partner = np.empty(m, np.int32)
+    idx = np.empty(m, np.int64)
+    for k in range(m):
+        e = fill[ii[k]]
+        partner[e] = jj[k]
+        idx[e] = k
+        fill[ii[k]] += 1
+    return cnt, partner, idx
+
+
+@njit(cache=True)
+def contact_pairs(pos, rad, skin, bptr, bpartner, old_ii, old_jj, old_fs, old_np):
+    """New contact list excluding bonded pairs, with shear history (fs, previous normal) carried
+    over from the old list where the pair persists."""
+    ci, cj = find_pairs(pos, rad, 1.0, skin)
+    n = len(rad)
+    keep = np.ones(len(ci), np.bool_)
+    for k in range(len(ci)):
+        i = ci[k]; j = cj[k]
+        for e in range(bptr[i], bptr[i + 1]):
+            if bpartner[e] == j:
+                keep[k] = False
+                break
+    ci = ci[keep]; cj = cj[keep]
+    optr, opartner, oidx = csr_by_first(n, old_ii, old_jj)
+    fs = np.zeros((len(ci), 3))
+    nprev = np.zeros((len(ci), 3))
+    for k in range(len(ci)):
+        i = ci[k]; j = cj[k]
+        found = False
+        for e in range(optr[i], optr[i + 1]):
+            if opartner[e] == j:
+                o = oidx[e]
+                for c in range(3):
+                    fs[k, c] = old_fs[o, c]
+                    nprev[k, c] = old_np[o, c]
+                found = True
+                break
+        if not found:
+            dx = pos[j, 0] - pos[i, 0]; dy = pos[j, 1] - pos[i, 1]; dz = pos[j, 2] - pos[i, 2]
+            d = np.sqrt(dx * dx + dy * dy + dz * dz)
+            nprev[k, 0] = dx / d; nprev[k, 1] = dy / d; nprev[k, 2] = dz / d
+    return ci, cj, fs, nprev
+
+
+@njit(cache=True)
+def particle_adjacency(n, ii, jj):
+    """For the force gather: per particle, the interactions it takes part in and on which side."""
+    m = len(ii)
+    ptr = np.zeros(n + 1, np.int64)
+    for k in range(m):
+        ptr[ii[k] + 1] += 1
+        ptr[jj[k] + 1] += 1
+    for p in range(n):
+        ptr[p + 1] += ptr[p]
+    fill = ptr[:-1].copy()
+    adj_k = np.empty(2 * m, np.int64)
+    side = np.empty(2 * m, np.int8)
+    for k in range(m):
+        a = fill[ii[k]]; adj_k[a] = k; side[a] = 0; fill[ii[k]] += 1
+        b = fill[jj[k]]; adj_k[b] = k; side[b] = 1; fill[jj[k]] += 1
+    return ptr, adj_k, side

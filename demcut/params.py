@@ -1,0 +1,78 @@
+"""Inputs of demcut: frozen dataclasses, SI units (m, N, Pa, kg, s; angles in degrees where `_deg`).
+
+`Material` holds the bonded-particle micro-parameters (what calibration fits). The set-ups hold the
+geometry and numerics of one test. All round-trip through JSON via dataclasses.asdict.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Material:
+    """Micro-parameters of the parallel-bond sphere model (Potyondy & Cundall 2004 style).
+
+    Defaults are Table 5 of the seed paper (layer b): E 3.0 GPa, kn/ks 2, mu 0.2, c 11 MPa,
+    sigma_t 7 MPa, phi 20 deg, rho 2740 kg/m3.
+    """
+    density: float = 2740.0                 # particle (solid) density, kg/m3
+    contact_modulus: float = 3.0e9          # E_c: kn = pi rmin^2 E_c / (r1 + r2)
+    stiffness_ratio: float = 2.0            # kn/ks for contacts and bonds
+    friction: float = 0.2                   # particle-particle Coulomb friction coefficient
+    bond_modulus: float = 3.0e9             # E_b: kn_b = E_b / (r1 + r2) per unit bond area
+    bond_tensile_strength: float = 7.0e6    # sigma_b, Pa
+    bond_cohesion: float = 11.0e6           # c_b, Pa
+    bond_friction_angle_deg: float = 20.0   # phi_b: shear strength c_b - sigma_n tan(phi_b), sigma_n tension +
+    bond_radius_multiplier: float = 1.0     # lambda: R_b = lambda min(r1, r2)
+    moment_contribution: float = 1.0        # beta: bending/twist moments enter the peak bond stresses
+    # Interaction range: pairs closer than gamma (r1 + r2) are bonded. gamma > 1 bonds near (not only
+    # touching) neighbours, raising coordination and the UCS/BTS ratio (the known sphere-model trap).
+    bond_range: float = 1.2
+    strength_scatter: float = 0.0           # relative std of per-bond strengths (normal, clipped > 0)
+
+
+@dataclass(frozen=True)
+class Pick:
+    tip_angle_deg: float = 80.0    # full cone angle; half-angle alpha = 40 deg
+    # Not given in the paper; 0.5 mm is a sharp new pick (documented default, DESIGN.md section 3).
+    tip_radius: float = 0.5e-3
+    friction: float = 0.2          # pick-rock Coulomb friction (Table 5's mu as default)
+
+
+@dataclass(frozen=True)
+class IndentationSetup:
+    specimen_size: tuple = (0.06, 0.06, 0.06)
+    edge_distance: float = 9e-3        # pick axis to the near free face (x = 0)
+    max_depth: float = 4e-3
+    velocity: float = 0.5
+    resolution: float = 2e-3           # mean particle diameter in the zone under the pick, m
+    # (x, y, z) extent of the modelled region (x from the free face, pick centred in y, base at z = 0);
+    # None = 28 x 28 x 24 mm, see the convergence run in demcut/README.md.
+    model_region: tuple | None = None
+    seed: int = 0
+    local_damping: float = 0.7         # Cundall local damping (PFC3D default, the paper's code)
+    grade_factor: float = 2.0          # particles grow to this multiple of the zone size away from it
+    grade_length: float = 6e-3         # distance over which they grow
+    mass_scaling: float = 1.0          # density multiplier (dt grows by its square root)
+    dt_safety: float = 0.25
+    record_every: int = 200            # steps per recorded sample (one compiled chunk)
+    vtk_snapshots: int = 4
+
+
+@dataclass(frozen=True)
+class LinearCutSetup:
+    block_size: tuple = (0.04, 0.04, 0.02)
+    depth_of_cut: float = 2e-3
+    velocity: float = 1.0
+    travel: float = 20e-3
+    resolution: float = 2e-3
+    seed: int = 0
+    local_damping: float = 0.7
+    grade_factor: float = 2.0
+    grade_length: float = 6e-3
+    zone_half_width: float = 6e-3      # fine zone: |y - y_pick| < this, z > top - zone_depth
+    zone_depth: float = 6e-3
+    mass_scaling: float = 1.0
+    dt_safety: float = 0.25
+    record_every: int = 200
+    vtk_snapshots: int = 4
