@@ -1,4 +1,5 @@
 """Bad study files always give a CaseError that names the file, the field, the value and what is allowed."""
+import json
 import math
 import shutil
 import tomllib
@@ -17,7 +18,7 @@ LAYERS = ["bU", "b", "bD", "a", "aD"]
 
 def _toml_value(v):
     if isinstance(v, str):
-        return '"' + v.replace('\\', '\\\\').replace('"', '\\"') + '"'
+        return json.dumps(v, ensure_ascii=False)          # a JSON string is a valid TOML basic string
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -56,7 +57,7 @@ bad_values = st.one_of(
     st.just(float("nan")), st.just(float("inf")), st.just(-float("inf")),
     st.floats(-1e6, -1e-6),                       # negative strengths and moduli
     st.just(0.0) ,
-    st.text(min_size=0, max_size=5),              # wrong type
+    st.text(st.characters(blacklist_categories=("Cc", "Cs")), max_size=5),   # wrong type
     st.booleans(),
     st.just(None),                                # missing
 )
