@@ -2,6 +2,7 @@
 
     rockcut study STUDY [--json FILE]
     rockcut calibrate STUDY --layer L --method {dem,fem} --fidelity {smoke,coarse,paper} --out DIR
+    rockcut compare STUDY --layer L --fidelity F --out DIR [--methods dem,fem]
     rockcut run STUDY --layer L --method {dem,fem} --test {indentation,linear_cut} --fidelity F --out DIR
                 [--velocity M_S] [--seed N] [--elastic] [--resume]
 
@@ -52,6 +53,22 @@ def _run_cmd(args):
     study = load_study(args.study)
     run_test(study, args.layer, args.method, args.test, args.fidelity, args.out, args.velocity, args.seed,
              args.elastic, args.resume)
+    return 0
+
+
+def _compare_cmd(args):
+    from .case import load_study
+    from .reconcile import reconcile_layer
+    from .runner import check_run_args, solver_module
+    study = load_study(args.study)
+    study.layer(args.layer)
+    methods = tuple(dict.fromkeys(args.methods.split(",")))
+    tests = tuple(dict.fromkeys(args.tests.split(",")))
+    for m in methods:
+        for t in tests:
+            check_run_args(m, t, None, args.seed)
+        solver_module(m)
+    reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed)
     return 0
 
 
@@ -118,6 +135,15 @@ def build_parser():
     r.add_argument("--elastic", action="store_true", help="nothing breaks (verification)")
     r.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
     r.set_defaults(func=_run_cmd)
+
+    k = sub.add_parser("compare", help="both methods, both tests, against the lab and each other",
+                       description="Run the indentation and linear cutting tests with both methods on one layer and "
+                                   "report each against the measured data (Table 3, Table 4, the paper's simulated cut, "
+                                   "the field rate) and against the other method; writes DIR/reconcile.json.")
+    solver_args(k)
+    k.add_argument("--methods", default="dem,fem", help="comma-separated methods (default dem,fem)")
+    k.add_argument("--tests", default="indentation,linear_cut", help="comma-separated tests (default both)")
+    k.set_defaults(func=_compare_cmd)
     return p
 
 

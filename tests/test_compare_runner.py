@@ -63,3 +63,20 @@ def test_bad_arguments_fail_before_any_work(study, fake, tmp_path):
     with pytest.raises(RockcutError, match="--resume"):
         runner.run_test(study, "b", "dem", "linear_cut", "smoke", out, resume=True)
     assert not out.exists() and fake.CALLS["calibrate"] == 0
+
+
+def test_reconcile_reports_each_disagreement(study, fake, tmp_path):
+    from compare.reconcile import reconcile_layer
+    lines = []
+    rep = reconcile_layer(study, "b", methods=("dem",), fidelity="coarse", out_dir=tmp_path, log=lines.append)
+    e = rep["methods"]["dem"]
+    assert e["calibration_error"]["ucs_mpa"] == pytest.approx(0.03)
+    # the stand-in's indentation peak is about 2.0 kN: +36 % on the lab's 1.468 kN, inside its 95 % CI (0.75-2.19)
+    assert e["indentation_vs_lab"]["rel"] == pytest.approx(2.0 / 1.468 - 1, abs=0.01)   # sampled just below 2 mm
+    assert e["indentation_vs_lab"]["inside_ci95"]
+    comp = e["linear_cut_vs_paper"]
+    assert comp["fmax_kn"]["rel"] == pytest.approx(1.6 / 1.5 - 1, abs=0.01)
+    assert comp["volume_cm3"]["rel"] == pytest.approx(0.0, abs=1e-6)
+    assert "icr_vs_field" in comp
+    assert (tmp_path / "reconcile.json").is_file()
+    assert any("OUTSIDE" in ln or "inside" in ln for ln in lines)
