@@ -1,0 +1,1 @@
+"""femcut: continuum-damage FEM with element erosion for conical-pick rock cutting."""

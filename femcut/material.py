@@ -1,0 +1,101 @@
+"""The rock as femcut sees it: isotropic elasticity degraded by a tensile and a shear damage variable.
+
+Everything is SI. `Material` must round-trip through JSON (docs/solver-api.md), so it holds plain floats
+only; derived constants (Lame parameters, Drucker-Prager a and k, onset strains) live in `kernel_params`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+# Whittaker et al. (1992): sigma_t [MPa] ~ 6.88 K_Ic [MPa m^0.5], i.e. K_Ic ~ 0.145 sigma_t.
+KIC_PER_TENSILE_STRENGTH = 0.145  # m^0.5
+# Compressive (crushing) fracture energy as a multiple of the tensile one. Concrete data put G_c at
+# 50-250 G_f (Nakamura & Higai 2001; Vonk 1992); we take the low end of that range for brittle rock.
+DEFAULT_GC_OVER_GF = 50.0
+
+
+def fracture_energy_estimate(tensile_strength: float, young: float, poisson: float) -> float:
+    """G_f [J/m2] = K_Ic^2 (1 - nu^2) / E with K_Ic = 0.145 sigma_t (plane strain, LEFM)."""
+    kic = KIC_PER_TENSILE_STRENGTH * (tensile_strength / 1e6) * 1e6  # Pa m^0.5
+    return kic * kic * (1.0 - poisson * poisson) / young
+
+
+@dataclasses.dataclass(frozen=True)
+class Material:
+    """Constitutive parameters of one rock layer (SI).
+
+    tensile_strength and cohesion are the model's parameters, fitted by `calibrate`; they start at the
+    lab's BTS and c. fracture_energy is G_f (crack band); compressive_fracture_energy is G_c.
+    """
+
+    density: float
+    young: float
+    poisson: float
+    tensile_strength: float
+    cohesion: float
+    friction_angle_deg: float
+    fracture_energy: float
+    compressive_fracture_energy: float
+    critical_damage: float = 0.99       # erosion when d_t or d_c reaches this
+    strain_limit: float = 0.25          # erosion when the largest principal strain passes this
+    crack_damage: float = 0.9           # an element counts as a (tensile / shear) crack past this damage
+
+    @classmethod
+    def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,
+                 gc_over_gf=DEFAULT_GC_OVER_GF, **extra) -> "Material":
+        gf = fracture_energy_estimate(bts, young, poisson)
+        return cls(density=float(density), young=float(young), poisson=float(poisson),
+                   tensile_strength=float(bts), cohesion=float(cohesion),
+                   friction_angle_deg=float(friction_angle_deg), fracture_energy=float(gf),
+                   compressive_fracture_energy=float(gc_over_gf * gf), **extra)
+
+    # --- derived quantities ------------------------------------------------------------------------
+    @property
+    def lame(self) -> tuple[float, float]:
+        e, nu = self.young, self.poisson
+        return e * nu / ((1 + nu) * (1 - 2 * nu)), e / (2 * (1 + nu))
+
+    @property
+    def p_wave_speed(self) -> float:
+        e, nu, rho = self.young, self.poisson, self.density
+        return math.sqrt(e * (1 - nu) / (rho * (1 + nu) * (1 - 2 * nu)))
+
+    @property
+    def drucker_prager(self) -> tuple[float, float]:
+        """(a, k) of f = a I1 + sqrt(J2) - k fitted to Mohr-Coulomb's compressive meridian."""
+        s = math.sin(math.radians(self.friction_angle_deg))
+        c = math.cos(math.radians(self.friction_angle_deg))
+        a = 2 * s / (math.sqrt(3) * (3 - s))
+        k = 6 * self.cohesion * c / (math.sqrt(3) * (3 - s))
+        return a, k
+
+    @property
+    def compressive_strength(self) -> float:
+        """Uniaxial strength of the Drucker-Prager cone = Mohr-Coulomb 2 c cos(phi) / (1 - sin(phi))."""
+        a, k = self.drucker_prager
+        return k / (1 / math.sqrt(3) - a)
+
+    @property
+    def max_element_size(self) -> float:
+        """Crack band limit h < 2 E G_f / ft^2 (beyond it an element would snap back)."""
+        return 2 * self.young * self.fracture_energy / self.tensile_strength ** 2
+
+    def kernel_params(self, elastic: bool = False) -> np.ndarray:
+        """Flat float64 vector the numba kernels read (index names in `P_*` below)."""
+        lam, mu = self.lame
+        a, k = self.drucker_prager
+        out = np.zeros(N_PARAMS)
+        out[P_LAMBDA], out[P_MU], out[P_E] = lam, mu, self.young
+        out[P_FT], out[P_GF] = self.tensile_strength, self.fracture_energy
+        out[P_DP_A], out[P_FC], out[P_GC] = a, self.compressive_strength, self.compressive_fracture_energy
+        out[P_DCRIT], out[P_STRAIN_LIMIT] = self.critical_damage, self.strain_limit
+        out[P_CRACK_D] = self.crack_damage
+        out[P_ELASTIC] = 1.0 if elastic else 0.0
+        return out
+
+
+P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC = range(12)
+N_PARAMS = 12

@@ -1,0 +1,50 @@
+"""Inputs of the two cutting tests (frozen dataclasses, SI, field names fixed by docs/solver-api.md)."""
+from __future__ import annotations
+
+import dataclasses
+
+
+@dataclasses.dataclass(frozen=True)
+class Pick:
+    tip_angle_deg: float = 80.0
+    tip_radius: float = 0.5e-3       # not in the paper; about its 0.5 mm block size
+    friction: float = 0.2            # Coulomb, pick on rock
+
+
+@dataclasses.dataclass(frozen=True)
+class IndentationSetup:
+    specimen_size: tuple = (0.06, 0.06, 0.06)
+    edge_distance: float = 9e-3      # indentation point to the near vertical free face (x = 0)
+    max_depth: float = 4e-3
+    velocity: float = 0.5
+    resolution: float = 1e-3         # element size in the fine zone
+    model_region: tuple | None = None  # (x, y, z) extent of the modelled region; None = the whole cube
+    seed: int = 0
+    # femcut extras
+    fine_zone: tuple = (16e-3, 16e-3, 9e-3)  # fine-mesh box (x from the near face, y width, z depth)
+    growth: float = 1.3              # element-size ratio between neighbours outside the fine zone
+    damping: float = 0.05            # Cundall local damping (quasi-static-ish single cycle)
+    mass_scaling: float = 1.0        # density factor s (dt grows by sqrt(s)); KE fraction is reported
+    drop_fraction: float = 0.3       # first chip: force falls below (1 - this) x running peak
+    stop_after_drop: bool = True
+    penalty_scale: float = 2.0       # contact stiffness per node = scale * E * h_node
+    snapshots: int = 4
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearCutSetup:
+    block_size: tuple = (0.04, 0.04, 0.02)
+    depth_of_cut: float = 2e-3
+    velocity: float = 1.0
+    travel: float = 20e-3
+    resolution: float = 1e-3
+    seed: int = 0
+    # femcut extras
+    fine_half_width: float = 6e-3    # fine mesh |y - centre| below this
+    fine_depth: float = 6e-3         # fine mesh this deep below the top face
+    start_clearance: float = 0.5e-3  # pick surface starts this far in front of the front face
+    growth: float = 1.3
+    damping: float = 0.02            # Cundall local damping; dynamic test, kept small
+    mass_scaling: float = 1.0
+    penalty_scale: float = 2.0
+    snapshots: int = 4

@@ -1,0 +1,140 @@
+"""The state of one explicit simulation and the Python loop over compiled chunks.
+
+A `Simulation` owns the flat arrays (nodal u, v, mass; element damage histories, alive flags), the
+boundary conditions (prescribed nodal velocities, a node group whose reaction is recorded), and the pick.
+`run_chunk` calls the compiled `advance` for a few hundred to a few thousand steps; between chunks the
+Python side re-selects contact candidates, recomputes the stable time step from the live elements, finds
+fragments, and can checkpoint.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import explicit as ex
+from .contact import N_PICK, candidate_nodes, penalty_energy, pick_vector
+from .discretise import Discretisation
+from .fragments import fragment_labels
+from .material import Material
+
+STATE_ARRAYS = ("u", "v", "kt", "kc", "dmt", "dmc", "alive", "cause", "crack", "node_live", "pk", "acc",
+                "fragment_id")
+
+
+class Simulation:
+    def __init__(self, disc: Discretisation, material: Material, *, elastic=False, mass_scaling=1.0,
+                 damping=0.0, dt_safety=0.5):
+        self.disc, self.material, self.elastic = disc, material, elastic
+        nn, ne = disc.n_nodes, disc.n_elements
+        self.x_ref = disc.points
+        self.mass = disc.volume_mass * material.density * mass_scaling
+        self.inv_mass = 1.0 / self.mass
+        self.mass_scaling, self.damping, self.dt_safety = mass_scaling, damping, dt_safety
+        self.prm = material.kernel_params(elastic)
+        self.u = np.zeros((nn, 3))
+        self.v = np.zeros((nn, 3))
+        self.kt = np.full(ne, material.tensile_strength / material.young)
+        self.kc = np.full(ne, material.compressive_strength / material.young)
+        self.dmt = np.zeros(ne)
+        self.dmc = np.zeros(ne)
+        self.alive = np.ones(ne, np.int8)
+        self.cause = np.zeros(ne, np.int8)
+        self.crack = np.zeros(ne, np.int8)
+        self.fragment_id = np.full(ne, -1, np.int64)
+        self.node_live = np.bincount(disc.conn.ravel(), minlength=nn).astype(np.int32)
+        self.presc = np.zeros((nn, 3), np.int8)
+        self.vpresc = np.zeros((nn, 3))
+        self.group = np.zeros(0, np.int64)
+        self.anchor = np.zeros(0, np.int64)  # nodes of the fixed base: fragments are what loses them
+        self.ramp_time = 0.0
+        self.pk = np.zeros(N_PICK)
+        self.pick_v = np.zeros(3)
+        self.pick_on = False
+        self.kpen = np.zeros(nn)
+        self.cand = np.zeros(0, np.int64)
+        self.fe = np.zeros((ne, 4, 3))
+        self.res = np.zeros((nn, 3))
+        self.acc = np.zeros(ex.N_ACC)
+        self.fragment_volume = 0.0
+        self.steps = 0
+
+    # --- set-up ------------------------------------------------------------------------------------
+    def prescribe(self, nodes, dof, velocity=0.0):
+        self.presc[nodes, dof] = 1
+        self.vpresc[nodes, dof] = velocity
+
+    def set_pick(self, pick, centre, axis, velocity, penalty_scale=2.0):
+        self.pk = pick_vector(centre, axis, pick.tip_angle_deg, pick.tip_radius, pick.friction, velocity)
+        self.pick_v = np.asarray(velocity, float)
+        self.pick_on = True
+        # Penalty stiffness per node ~ E x node length: of the order of the local element stiffness, so
+        # the explicit step stays stable and the penetration stays a fraction of the element size.
+        self.kpen = penalty_scale * self.material.young * np.cbrt(self.disc.volume_mass)
+
+    # --- stepping ----------------------------------------------------------------------------------
+    @property
+    def wave_speed(self) -> float:
+        return self.material.p_wave_speed / np.sqrt(self.mass_scaling)
+
+    def stable_dt(self) -> float:
+        live = self.alive == 1
+        h = self.disc.altitude[live].min() if live.any() else self.disc.altitude.min()
+        return self.dt_safety * h / self.wave_speed
+
+    def run_chunk(self, n_steps: int, sample_every: int) -> np.ndarray:
+        dt = self.stable_dt()
+        if self.pick_on:
+            reach = np.linalg.norm(self.pick_v) * dt * n_steps + 2.0 * self.disc.band.min() + 1e-4
+            self.cand = candidate_nodes(self.x_ref, self.u, self.node_live, self.pk, reach)
+        samples = np.zeros((n_steps // sample_every + 1, ex.N_S))
+        d = self.disc
+        rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
+                          self.inv_mass, d.conn, d.grad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
+                          self.dmc, self.alive, self.cause, self.crack, self.node_live, d.node_ptr, d.node_elem,
+                          d.node_local, self.presc, self.vpresc, self.group, self.damping, self.pk, self.pick_v,
+                          self.cand, self.kpen, self.fe, self.res, samples, self.acc)
+        self.steps += n_steps
+        self.dt = dt
+        return samples[:rows]
+
+    def detach_fragments(self) -> float:
+        """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
+        if self.anchor.size == 0:
+            return 0.0
+        frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes)
+        new = frag >= 0
+        if new.any():
+            base = self.fragment_id.max() + 1
+            self.fragment_id[new] = frag[new] + base
+            self.alive[new] = 0
+            self.cause[new] = 4
+            self.fragment_volume += float(self.disc.vol[new].sum())
+            self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),
+                                            minlength=self.disc.n_nodes)
+        return self.fragment_volume
+
+    # --- bookkeeping -------------------------------------------------------------------------------
+    @property
+    def cut_volume(self) -> float:
+        return float(self.acc[ex.ACC_ERODED_VOL]) + self.fragment_volume
+
+    def energies(self) -> dict:
+        d = self.disc
+        ke = 0.5 * float(np.sum(self.mass[:, None] * self.v ** 2))
+        stored = float(ex.stored_energy(self.u, d.conn, d.grad, d.vol, self.prm, self.dmt, self.dmc, self.alive))
+        pen = float(penalty_energy(self.cand, self.x_ref, self.u, self.node_live, self.kpen, self.pk)) \
+            if self.pick_on and self.cand.size else 0.0
+        return {"work_pick": float(self.acc[ex.ACC_W_PICK]), "work_supports": float(self.acc[ex.ACC_W_BC]),
+                "kinetic": ke, "stored": stored, "penalty": pen, "damping": float(self.acc[ex.ACC_D_DAMP]),
+                "friction": float(self.acc[ex.ACC_D_FRIC])}
+
+    def state(self) -> dict:
+        out = {k: getattr(self, k) for k in STATE_ARRAYS}
+        out["fragment_volume"] = np.array(self.fragment_volume)
+        out["steps"] = np.array(self.steps)
+        return out
+
+    def load_state(self, st: dict):
+        for k in STATE_ARRAYS:
+            getattr(self, k)[...] = st[k]
+        self.fragment_volume = float(st["fragment_volume"])
+        self.steps = int(st["steps"])
