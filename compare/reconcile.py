@@ -110,3 +110,19 @@ def format_reconciliation(report):
             a, b = report["methods"]
             lines.append(f"  {a} vs {b}, {test}: " + ", ".join(f"{k} {_pct(v)}" for k, v in d.items()))
     return "\n".join(lines)
+
+
+def layer_script(study_folder, layer, argv=None):
+    """The body of a case script (cases/<study>/layer_<L>.py): parse its options and reconcile the layer."""
+    import argparse
+
+    from .case import load_study
+    ap = argparse.ArgumentParser(description=f"Layer {layer}: both methods, both tests, against the lab.")
+    ap.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"))
+    ap.add_argument("--out", default=f"runs/{Path(study_folder).name}-{layer}")
+    ap.add_argument("--methods", default="dem,fem")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    study = load_study(study_folder)
+    return reconcile_layer(study, layer, methods=tuple(args.methods.split(",")), fidelity=args.fidelity,
+                           out_dir=Path(args.out) / args.fidelity, seed=args.seed)

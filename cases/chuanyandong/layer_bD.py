@@ -1,0 +1,13 @@
+"""Layer bD, the interlayer (micrite dolomite, UCS 28.95 MPa).
+
+Calibrates each method to the layer's UCS, BTS and E, runs the indentation and the linear cut, and prints
+where each simulation agrees with the measurements in this folder and by how much it does not:
+
+    python cases/chuanyandong/layer_bD.py [--fidelity smoke|coarse|paper] [--out DIR] [--methods dem,fem]
+"""
+from pathlib import Path
+
+from compare.reconcile import layer_script
+
+if __name__ == "__main__":
+    layer_script(Path(__file__).resolve().parent, "bD")
