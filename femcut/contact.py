@@ -34,8 +34,8 @@ def cone_distance(x0, x1, x2, pk):
         if wn < 1e-300:
             return -rt, -pk[3], -pk[4], -pk[5]
         return wn - rt, w0 / wn, w1 / wn, w2 / wn
-    if rho < 1e-300:  # on the axis behind the tip centre: deep inside, push out sideways
-        return -s * sa - rt, 1.0, 0.0, 0.0
+    if rho < 1e-300:  # on the axis above the tip centre (deep inside): any flank direction is nearest
+        return -s * sa - rt, ca * 1.0 - sa * pk[3], -sa * pk[4], -sa * pk[5]
     e0, e1, e2 = r0 / rho, r1 / rho, r2 / rho
     return (rho * ca - s * sa - rt, ca * e0 - sa * pk[3], ca * e1 - sa * pk[4], ca * e2 - sa * pk[5])
 

@@ -15,12 +15,22 @@ from skfem import MeshTet
 
 
 def graded_axis(lo: float, hi: float, fine_lo: float, fine_hi: float, h: float,
-                growth: float = 1.3, h_max: float | None = None) -> np.ndarray:
-    """Node coordinates on [lo, hi]: spacing h on [fine_lo, fine_hi], growing by `growth` outside."""
+                growth: float = 1.3, h_max: float | None = None, through: float | None = None) -> np.ndarray:
+    """Node coordinates on [lo, hi]: spacing about h on [fine_lo, fine_hi], growing by `growth` outside.
+
+    `through` (inside the fine zone) is made a node: the pick's axis must hit a node, or the first
+    contact waits until the cone's flank reaches the neighbouring nodes.
+    """
     fine_lo, fine_hi = max(lo, fine_lo), min(hi, fine_hi)
     h_max = h_max if h_max is not None else 8 * h
-    n = max(1, round((fine_hi - fine_lo) / h))
-    core = np.linspace(fine_lo, fine_hi, n + 1)
+
+    def uniform(a, b):
+        return np.linspace(a, b, max(1, round((b - a) / h)) + 1)
+
+    if through is not None and fine_lo < through < fine_hi:
+        core = np.concatenate([uniform(fine_lo, through)[:-1], uniform(through, fine_hi)])
+    else:
+        core = uniform(fine_lo, fine_hi)
 
     def side(length):
         if length <= 1e-12:

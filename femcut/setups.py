@@ -21,13 +21,14 @@ class IndentationSetup:
     model_region: tuple | None = None  # (x, y, z) extent of the modelled region; None = the whole cube
     seed: int = 0
     # femcut extras
-    fine_zone: tuple = (16e-3, 16e-3, 9e-3)  # fine-mesh box (x from the near face, y width, z depth)
+    fine_half_width: float = 8e-3    # fine mesh within this of the indentation point in x and y
+    fine_depth: float = 9e-3         # and this deep below the top face
     growth: float = 1.3              # element-size ratio between neighbours outside the fine zone
     damping: float = 0.05            # Cundall local damping (quasi-static-ish single cycle)
     mass_scaling: float = 1.0        # density factor s (dt grows by sqrt(s)); KE fraction is reported
     drop_fraction: float = 0.3       # first chip: force falls below (1 - this) x running peak
     stop_after_drop: bool = True
-    penalty_scale: float = 2.0       # contact stiffness per node = scale * E * h_node
+    penalty_scale: float = 0.8       # contact stiffness per node = scale * m_node / dt^2
     snapshots: int = 4
 
 
@@ -46,5 +47,5 @@ class LinearCutSetup:
     growth: float = 1.3
     damping: float = 0.02            # Cundall local damping; dynamic test, kept small
     mass_scaling: float = 1.0
-    penalty_scale: float = 2.0
+    penalty_scale: float = 0.8
     snapshots: int = 4

@@ -62,13 +62,15 @@ class Simulation:
         self.presc[nodes, dof] = 1
         self.vpresc[nodes, dof] = velocity
 
-    def set_pick(self, pick, centre, axis, velocity, penalty_scale=2.0):
+    def set_pick(self, pick, centre, axis, velocity, penalty_scale=0.8):
         self.pk = pick_vector(centre, axis, pick.tip_angle_deg, pick.tip_radius, pick.friction, velocity)
         self.pick_v = np.asarray(velocity, float)
         self.pick_on = True
-        # Penalty stiffness per node ~ E x node length: of the order of the local element stiffness, so
-        # the explicit step stays stable and the penetration stays a fraction of the element size.
-        self.kpen = penalty_scale * self.material.young * np.cbrt(self.disc.volume_mass)
+        # Penalty stiffness per node = scale x m / dt^2: as stiff as the explicit step allows (a lone
+        # node-spring of scale 0.8 has omega dt = 0.9, well inside the limit 2, which leaves room for the
+        # element stiffness on the same node). It is of the order of the local element stiffness, so the
+        # penetration is of the order of the local deformation: the contact must spread over several nodes.
+        self.kpen = penalty_scale * self.mass / self.stable_dt() ** 2
 
     # --- stepping ----------------------------------------------------------------------------------
     @property

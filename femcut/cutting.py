@@ -1,0 +1,212 @@
+"""The two pick tests of the contract: indentation of a cube and the linear cut of a block.
+
+Both build a graded tensor mesh (fine where the pick works), fix the base, drive the rigid pick at
+constant speed (short velocity ramp), and record the pick's reaction, cut volume and crack counts.
+Forces in a sample are means over the sample's steps (a sample is about 0.01 mm of travel).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import checkpoint
+from . import explicit as ex
+from .discretise import discretise
+from .mesh import box, graded_axis
+from .output import write_history_csv, write_vtu
+from .setups import IndentationSetup, LinearCutSetup, Pick
+from .simulation import Simulation
+
+SAMPLE_TRAVEL = 0.01e-3     # pick travel per recorded sample
+SAMPLES_PER_CHUNK = 25      # samples per compiled call
+
+
+@dataclasses.dataclass
+class RunResult:
+    displacement: np.ndarray
+    force_cutting: np.ndarray
+    force_normal: np.ndarray
+    force_side: np.ndarray
+    cut_volume: np.ndarray
+    cracks_tensile: np.ndarray
+    cracks_shear: np.ndarray
+    n_bodies: int
+    steps: int
+    wall_s: float
+    interrupted: bool
+    info: dict
+
+
+# ------------------------------------------------------------------------------------------------ meshes
+def indentation_mesh(setup: IndentationSetup):
+    sx, sy, sz = setup.model_region or setup.specimen_size
+    w, ed, h = setup.fine_half_width, setup.edge_distance, setup.resolution
+    hmax = max(8 * h, 6e-3)
+    x_lo = ed - w if ed - w > 2 * h else 0.0  # a thin coarse strip at the free face would be worse
+    x = graded_axis(0.0, sx, x_lo, ed + w, h, setup.growth, hmax, through=ed)
+    y = graded_axis(-sy / 2, sy / 2, -w, w, h, setup.growth, hmax, through=0.0)
+    z = graded_axis(-sz, 0.0, -setup.fine_depth, 0.0, h, setup.growth, hmax)
+    return box(x, y, z)
+
+
+def linear_cut_mesh(setup: LinearCutSetup, pick: Pick):
+    lx, ly, lz = setup.block_size
+    h = setup.resolution
+    hmax = max(8 * h, 5e-3)
+    x_end = min(lx, setup.travel + 3 * setup.depth_of_cut + 2 * h)
+    x = graded_axis(0.0, lx, 0.0, x_end, h, setup.growth, hmax)
+    y = graded_axis(-ly / 2, ly / 2, -setup.fine_half_width, setup.fine_half_width, h, setup.growth, hmax,
+                    through=0.0)
+    z = graded_axis(-lz, 0.0, -setup.fine_depth, 0.0, h, setup.growth, hmax)
+    return box(x, y, z)
+
+
+def cone_radius_at(pick: Pick, height_above_tip: float) -> float:
+    """Radius of the pick's section at a height above its lowest point (spherical tip, then cone)."""
+    a, rt = math.radians(pick.tip_angle_deg) / 2, pick.tip_radius
+    s = height_above_tip - rt  # axial distance above the tip-sphere centre
+    if s <= -rt * math.sin(a):  # below the tangent circle: still on the sphere
+        return math.sqrt(max(rt * rt - s * s, 0.0))
+    return (rt + s * math.sin(a)) / math.cos(a)
+
+
+# ------------------------------------------------------------------------------------------------ driver
+def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progress, resume, key, snapshots,
+           stop_on_drop=None, n_bodies):
+    """Chunk loop shared by both tests: progress, fragments, snapshots, Ctrl-C checkpoint, resume."""
+    t0 = time.perf_counter()
+    hist = {k: [] for k in ("t", "travel", "fx", "fy", "fz", "eroded", "fragments", "ct", "cs")}
+    out_dir = Path(out_dir) if out_dir is not None else None
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    wall_before = 0.0
+    if resume and out_dir is not None:
+        loaded = checkpoint.load(out_dir, key)
+        if loaded is not None:
+            st, h = loaded
+            sim.load_state(st)
+            hist = {k: list(h[k]) for k in hist}
+            wall_before = float(h.get("wall", np.array(0.0)))
+    dt = sim.stable_dt()
+    sample_every = max(1, int(round(SAMPLE_TRAVEL / (speed * dt))))
+    chunk = sample_every * SAMPLES_PER_CHUNK
+    total_steps = int(math.ceil(total_travel / (speed * dt)))
+    snap_at = [total_travel * (i + 1) / snapshots for i in range(snapshots)]
+    snaps_done = sum(1 for s in snap_at if hist["travel"] and hist["travel"][-1] >= s)
+    interrupted, stopped_by_drop = False, False
+    try:
+        while sim.acc[ex.ACC_TRAVEL] < total_travel:
+            rows = sim.run_chunk(chunk, sample_every)
+            frag = sim.detach_fragments()
+            for r in rows:
+                hist["t"].append(r[ex.S_T])
+                hist["travel"].append(r[ex.S_TRAVEL])
+                hist["fx"].append(r[ex.S_FPX])
+                hist["fy"].append(r[ex.S_FPY])
+                hist["fz"].append(r[ex.S_FPZ])
+                hist["eroded"].append(r[ex.S_ERODED_VOL])
+                hist["fragments"].append(frag)
+                hist["ct"].append(r[ex.S_CRACK_T])
+                hist["cs"].append(r[ex.S_CRACK_S])
+            travel = sim.acc[ex.ACC_TRAVEL]
+            if progress:
+                f_now = to_contract(np.array(hist["fx"][-1:]), np.array(hist["fy"][-1:]),
+                                    np.array(hist["fz"][-1:]))[0]
+                progress(sim.steps, max(total_steps, sim.steps), float(travel), float(f_now[0]),
+                         wall_before + time.perf_counter() - t0)
+            while out_dir is not None and snaps_done < snapshots and travel >= snap_at[snaps_done] - 1e-12:
+                write_vtu(out_dir / f"femcut_{snaps_done:02d}_{travel * 1e3:05.2f}mm.vtu", sim)
+                snaps_done += 1
+            if stop_on_drop is not None and stop_on_drop(hist):
+                stopped_by_drop = True
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    wall = wall_before + time.perf_counter() - t0
+    if interrupted and out_dir is not None:
+        checkpoint.save(out_dir, key, sim.state(), {**hist, "wall": wall})
+    if out_dir is not None and not interrupted and snaps_done < snapshots:
+        write_vtu(out_dir / f"femcut_{snaps_done:02d}_final.vtu", sim)
+    fc, fn, fs = to_contract(np.array(hist["fx"]), np.array(hist["fy"]), np.array(hist["fz"]))
+    vol = np.maximum.accumulate(np.array(hist["eroded"]) + np.array(hist["fragments"])) if hist["t"] else np.zeros(0)
+    en = sim.energies()
+    work = en["work_pick"]
+    info = {"dt": float(sim.dt if hasattr(sim, "dt") else dt), "mass_scaling": sim.mass_scaling,
+            "damping_cundall_alpha": sim.damping, "energy": en,
+            "kinetic_fraction": en["kinetic"] / work if work > 0 else None,
+            "n_eroded": int(sim.acc[ex.ACC_N_ERODED]), "eroded_volume_m3": float(sim.acc[ex.ACC_ERODED_VOL]),
+            "fragment_volume_m3": sim.fragment_volume, "stopped_by_drop": stopped_by_drop,
+            "sample_travel_m": SAMPLE_TRAVEL, "n_nodes": sim.disc.n_nodes}
+    res = RunResult(displacement=np.array(hist["travel"]), force_cutting=fc, force_normal=fn, force_side=fs,
+                    cut_volume=vol, cracks_tensile=np.array(hist["ct"], dtype=np.int64),
+                    cracks_shear=np.array(hist["cs"], dtype=np.int64), n_bodies=n_bodies, steps=sim.steps,
+                    wall_s=wall, interrupted=interrupted, info=info)
+    if out_dir is not None:
+        write_history_csv(out_dir / "history.csv", res)
+    return res
+
+
+def _first_drop(drop_fraction, min_force):
+    def stop(hist):
+        fz = np.array(hist["fz"])
+        if fz.size < 3:
+            return False
+        peak = np.max(fz)
+        return peak > min_force and fz[-1] < (1.0 - drop_fraction) * peak
+    return stop
+
+
+# ------------------------------------------------------------------------------------------------ tests
+def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=None, progress=None, resume=False,
+                    elastic=False) -> RunResult:
+    disc = discretise(indentation_mesh(setup))
+    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
+    x = disc.points
+    sz = (setup.model_region or setup.specimen_size)[2]
+    base = np.nonzero(x[:, 2] < -sz + 1e-9)[0]
+    sim.prescribe(base, 0)
+    sim.prescribe(base, 1)
+    sim.prescribe(base, 2)
+    sim.anchor = base
+    centre = (setup.edge_distance, 0.0, pick.tip_radius)  # lowest pick point on the top face (z = 0)
+    sim.set_pick(pick, centre, (0, 0, 1), (0, 0, -setup.velocity), setup.penalty_scale)
+    sim.ramp_time = 0.05e-3 / setup.velocity  # reach full speed within the first 0.025 mm
+
+    def to_contract(fx, fy, fz):  # cutting = along the axis (resisting +), normal = towards x = 0
+        return fz, -fx, fy
+
+    stop = _first_drop(setup.drop_fraction, 50.0) if (setup.stop_after_drop and not elastic) else None
+    key = checkpoint.inputs_key("indentation", material, pick, setup, elastic)
+    return _drive(sim, total_travel=setup.max_depth, speed=setup.velocity, to_contract=to_contract,
+                  out_dir=out_dir, progress=progress, resume=resume, key=key, snapshots=setup.snapshots,
+                  stop_on_drop=stop, n_bodies=disc.n_elements)
+
+
+def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, out_dir=None, progress=None, resume=False,
+                   elastic=False) -> RunResult:
+    disc = discretise(linear_cut_mesh(setup, pick))
+    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
+    x = disc.points
+    lz = setup.block_size[2]
+    base = np.nonzero(x[:, 2] < -lz + 1e-9)[0]
+    sim.prescribe(base, 0)
+    sim.prescribe(base, 1)
+    sim.prescribe(base, 2)
+    sim.anchor = base
+    r_top = cone_radius_at(pick, setup.depth_of_cut)
+    centre = (-r_top - setup.start_clearance, 0.0, -setup.depth_of_cut + pick.tip_radius)
+    sim.set_pick(pick, centre, (0, 0, 1), (setup.velocity, 0, 0), setup.penalty_scale)
+    sim.ramp_time = 0.5 * setup.start_clearance / setup.velocity
+
+    def to_contract(fx, fy, fz):  # cutting resists +x travel, normal pushes the pick up out of the rock
+        return -fx, fz, fy
+
+    key = checkpoint.inputs_key("linear_cut", material, pick, setup, elastic)
+    res = _drive(sim, total_travel=setup.travel, speed=setup.velocity, to_contract=to_contract, out_dir=out_dir,
+                 progress=progress, resume=resume, key=key, snapshots=setup.snapshots, n_bodies=disc.n_elements)
+    res.info["pick_start_x_m"] = centre[0]
+    return res
