@@ -42,7 +42,7 @@ class TestResult:
     n_elements: int
 
 
-def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=200):
+def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=50):
     """Step until the load drops below stop_fraction of its peak or max_strain is passed.
 
     The load is what the supports push with on the loaded nodes, -f_int = res there (the nodes move at
@@ -71,8 +71,7 @@ def ucs_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elas
     top = np.nonzero(x[:, 2] > vt.ucs_height - 1e-9)[0]
     bottom = np.nonzero(x[:, 2] < 1e-9)[0]
     centre = bottom[np.argmin(np.hypot(x[bottom, 0], x[bottom, 1]))]
-    expected = (material.compressive_strength if not elastic else 10 * material.compressive_strength) / \
-        material.young
+    expected = material.compressive_strength / material.young
     speed = expected * vt.ucs_height / (vt.transits * vt.ucs_height / sim.wave_speed)
     sim.prescribe(top, 2, -speed)
     sim.prescribe(bottom, 2, 0.0)
