@@ -150,10 +150,11 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
     return res
 
 
-def _first_drop(drop_fraction, min_force):
+def _first_chip(drop_fraction, min_force):
+    """Stop once a chip has separated (a fragment exists) and the force has dropped from its peak."""
     def stop(hist):
         fz = np.array(hist["fz"])
-        if fz.size < 3:
+        if fz.size < 3 or hist["fragments"][-1] <= 0.0:
             return False
         peak = np.max(fz)
         return peak > min_force and fz[-1] < (1.0 - drop_fraction) * peak
@@ -179,7 +180,7 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=No
     def to_contract(fx, fy, fz):  # cutting = along the axis (resisting +), normal = towards x = 0
         return fz, -fx, fy
 
-    stop = _first_drop(setup.drop_fraction, 50.0) if (setup.stop_after_drop and not elastic) else None
+    stop = _first_chip(setup.drop_fraction, 50.0) if (setup.stop_after_drop and not elastic) else None
     key = checkpoint.inputs_key("indentation", material, pick, setup, elastic)
     return _drive(sim, total_travel=setup.max_depth, speed=setup.velocity, to_contract=to_contract,
                   out_dir=out_dir, progress=progress, resume=resume, key=key, snapshots=setup.snapshots,

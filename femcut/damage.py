@@ -148,12 +148,12 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
     if l2 <= 0.0:
         # one positive eigenvalue: s_+ = l1 P1, P1 = (S - l2)(S - l3) / ((l1 - l2)(l1 - l3))
         q = projector_times(s, l2, l3)
-        f = l1 / ((l1 - l2) * (l1 - l3)) * (wc - wt)
+        f = l1 / ((l1 - l2) * (l1 - l3)) * (wt - wc)  # s = wc s_eff + (wt - wc) s_+
         return (wc * s00 + f * q[0], wc * s11 + f * q[1], wc * s22 + f * q[2],
                 wc * s01 + f * q[3], wc * s02 + f * q[4], wc * s12 + f * q[5]), cause
     # one negative eigenvalue: s_- = l3 P3, P3 = (S - l1)(S - l2) / ((l3 - l1)(l3 - l2))
     q = projector_times(s, l1, l2)
-    f = l3 / ((l3 - l1) * (l3 - l2)) * (wt - wc)
+    f = l3 / ((l3 - l1) * (l3 - l2)) * (wc - wt)  # s = wt s_eff + (wc - wt) s_-
     return (wt * s00 + f * q[0], wt * s11 + f * q[1], wt * s22 + f * q[2],
             wt * s01 + f * q[3], wt * s02 + f * q[4], wt * s12 + f * q[5]), cause
 

@@ -1,0 +1,75 @@
+"""femcut damage law: the stress split and the crack-band energy, checked element by element."""
+import numpy as np
+import pytest
+from numba import njit
+
+from femcut.damage import sym_eigvals, update_stress
+from femcut.material import Material
+
+LAYER_B = dict(density=2750.0, young=3.10e9, poisson=0.22, bts=4.13e6, cohesion=4.70e6, friction_angle_deg=42.52)
+
+
+@njit
+def _update(eps, prm, band, kt, kc, dt, dc, crack):
+    return update_stress(0, eps, prm, band, kt, kc, dt, dc, crack)
+
+
+@pytest.fixture(scope="module")
+def rock():
+    return Material.from_lab(**LAYER_B)
+
+
+def test_stress_split_matches_spectral_decomposition(rock):
+    """(1 - d_t) s_+ + (1 - d_c) s_- built from eigenvalues and one projector equals the eigenvector
+    construction to round-off (1e-9 relative) for random strains of every sign pattern."""
+    lam, mu = rock.lame
+    prm = rock.kernel_params()
+    rng = np.random.default_rng(1)
+    for _ in range(500):
+        e = rng.normal(size=(3, 3)) * 1e-3
+        e = 0.5 * (e + e.T)
+        eps = (e[0, 0], e[1, 1], e[2, 2], e[0, 1], e[0, 2], e[1, 2])
+        # histories far above the state: the damage stays at the values set here
+        s, _ = _update(eps, prm, np.array([1e-3]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
+                       np.array([0.7]), np.zeros(1, np.int8))
+        sig = lam * np.trace(e) * np.eye(3) + 2 * mu * e
+        w, v = np.linalg.eigh(sig)
+        ref = 0.7 * (v * np.maximum(w, 0)) @ v.T + 0.3 * (v * np.minimum(w, 0)) @ v.T
+        got = np.array([[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]])
+        assert np.abs(got - ref).max() <= 1e-9 * np.abs(ref).max()
+        assert np.allclose(sorted(sym_eigvals(*sig[[0, 1, 2, 0, 0, 1], [0, 1, 2, 1, 2, 2]])), w,
+                           atol=1e-9 * np.abs(w).max())
+
+
+@pytest.mark.parametrize("band", [0.5e-3, 2e-3, 8e-3])
+def test_crack_band_dissipates_fracture_energy(rock, band):
+    """Uniaxial tension of one element to full damage: the area under stress-strain times the band
+    length is G_f whatever the element size (the point of the crack band). 1 % (trapezoidal rule over
+    20000 strain increments and the tail beyond the last increment)."""
+    prm = rock.kernel_params()
+    kt, kc = np.array([rock.tensile_strength / rock.young]), np.array([rock.compressive_strength / rock.young])
+    dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+    nu = rock.poisson
+    strains = np.linspace(0, 40 * rock.fracture_energy / (rock.tensile_strength * band), 20001)
+    stress = []
+    for e in strains:
+        s, _ = _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([band]), kt, kc, dt, dc, crack)
+        stress.append(s[0])
+    g = np.trapezoid(stress, strains) * band
+    assert abs(g / rock.fracture_energy - 1) < 0.01, g
+    # the strain grid steps over the peak: about 8 % of e0 per increment at the finest band
+    assert max(stress) == pytest.approx(rock.tensile_strength, rel=5e-3)
+
+
+def test_uniaxial_compression_onset_is_mohr_coulomb_ucs(rock):
+    """Drucker-Prager on the compressive meridian: the shear damage starts at 2c cos(phi)/(1 - sin(phi))."""
+    prm = rock.kernel_params()
+    ucs_mc = 2 * rock.cohesion * np.cos(np.radians(42.52)) / (1 - np.sin(np.radians(42.52)))
+    assert rock.compressive_strength == pytest.approx(ucs_mc, rel=1e-12)
+    kt, kc = np.array([rock.tensile_strength / rock.young]), np.array([rock.compressive_strength / rock.young])
+    dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+    nu, e0 = rock.poisson, ucs_mc / rock.young
+    for f in (0.99, 1.01):
+        e = -f * e0
+        _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([1e-3]), kt, kc, dt, dc, crack)
+        assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
