@@ -40,8 +40,10 @@ def sym_eigvals(a00, a11, a22, a01, a02, a12):
         2.0 * p * p * p)
     r = min(1.0, max(-1.0, r))
     phi = math.acos(r) / 3.0
-    s1 = q + 2.0 * p * math.cos(phi)
-    s3 = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    c = math.cos(phi)
+    sn = math.sqrt(max(0.0, 1.0 - c * c))  # phi in [0, pi/3]: sin >= 0
+    s1 = q + 2.0 * p * c
+    s3 = q + p * (-c - SQRT3 * sn)  # 2 cos(phi + 2 pi / 3) = -cos(phi) - sqrt(3) sin(phi)
     return s1, 3.0 * q - s1 - s3, s3
 
 

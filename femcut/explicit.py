@@ -1,8 +1,8 @@
 """Explicit central differences over many steps in one compiled call.
 
-Per step: (1) element loop in parallel: strain, damage update, erosion test, element nodal forces into
-fe (no shared writes); (2) node loop in parallel: gather fe through the node -> element map into the
-residual; (3) pick contact on the pre-selected candidate nodes; (4) node loop: local damping,
+Per step: (1) element loop in parallel: strain, damage update, erosion test, element nodal forces added
+into one nodal array per thread (no shared writes); (2) node loop in parallel: sum of those arrays into
+the residual; (3) pick contact on the pre-selected candidate nodes; (4) node loop: local damping,
 v_{n+1/2} = v_{n-1/2} + dt a_n, prescribed velocities, u_{n+1} = u_n + dt v_{n+1/2}. u is updated only
 after every force of step n has been computed from u_n (the update-order trap of DESIGN.md section 5).
 
@@ -27,75 +27,89 @@ N_ACC = 10
 N_S = 11
 
 
+@njit(inline="always", cache=True)
+def one_element(e, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
+    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e.
+
+    Returns (new tensile cracks, new shear cracks, eroded 0/1)."""
+    h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0
+    for a in range(4):
+        n = conn[e, a]
+        g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
+        u0, u1, u2 = u[n, 0], u[n, 1], u[n, 2]
+        h00 += u0 * g0
+        h01 += u0 * g1
+        h02 += u0 * g2
+        h10 += u1 * g0
+        h11 += u1 * g1
+        h12 += u1 * g2
+        h20 += u2 * g0
+        h21 += u2 * g1
+        h22 += u2 * g2
+    eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+    c0 = crack[e]
+    s, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+    c1 = crack[e]
+    nt = (c1 & 1) - (c0 & 1)
+    ns = ((c1 & 2) - (c0 & 2)) // 2
+    if why == 0 and prm[P_ELASTIC] == 0.0:  # not elastic: inversion and the strain limit erode too
+        jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
+               + h02 * (h10 * h21 - (1 + h11) * h20))
+        if jac <= 0.0 or strain_limit_exceeded(eps, prm[P_STRAIN_LIMIT]):
+            why = 3
+    if why != 0:
+        alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
+        cause[e] = why
+        return nt, ns, 1
+    w = vol[e]
+    for a in range(4):
+        g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
+        n = conn[e, a]
+        res[n, 0] -= w * (s[0] * g0 + s[3] * g1 + s[4] * g2)
+        res[n, 1] -= w * (s[3] * g0 + s[1] * g1 + s[5] * g2)
+        res[n, 2] -= w * (s[4] * g0 + s[5] * g1 + s[2] * g2)
+    return nt, ns, 0
+
+
 @njit(parallel=True, cache=True)
-def element_forces(x_ref, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, fe):
-    """Nodal forces of every live element into fe (Ne, 4, 3); returns counters of what changed."""
+def element_forces(u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf):
+    """Minus the nodal forces of the live elements, summed per node into buf (T, Nn, 3).
+
+    The elements are split into T contiguous blocks, one per thread, each adding into its own copy of
+    the nodal array (no write conflicts, no per-element force array to write and read back); the T copies
+    are summed afterwards (`reduce_residual`). Returns counters of what changed in this step.
+    """
     ne = conn.shape[0]
+    n_blocks = buf.shape[0]
     new_t = 0
     new_s = 0
     n_erode = 0
     vol_erode = 0.0
-    limit = prm[P_STRAIN_LIMIT]
-    for e in prange(ne):
-        if alive[e] != 1:
-            continue
-        h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0
-        for a in range(4):
-            n = conn[e, a]
-            g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
-            u0, u1, u2 = u[n, 0], u[n, 1], u[n, 2]
-            h00 += u0 * g0
-            h01 += u0 * g1
-            h02 += u0 * g2
-            h10 += u1 * g0
-            h11 += u1 * g1
-            h12 += u1 * g2
-            h20 += u2 * g0
-            h21 += u2 * g1
-            h22 += u2 * g2
-        eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-        c0 = crack[e]
-        s, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
-        c1 = crack[e]
-        new_t += (c1 & 1) - (c0 & 1)
-        new_s += ((c1 & 2) - (c0 & 2)) // 2
-        if why == 0 and prm[P_ELASTIC] == 0.0:  # not elastic: inversion and strain limit erode
-            jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
-                   + h02 * (h10 * h21 - (1 + h11) * h20))
-            if jac <= 0.0 or strain_limit_exceeded(eps, limit):
-                why = 3
-        if why != 0:
-            alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
-            cause[e] = why
-            n_erode += 1
-            vol_erode += vol[e]
-            continue
-        w = vol[e]
-        for a in range(4):
-            g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
-            fe[e, a, 0] = w * (s[0] * g0 + s[3] * g1 + s[4] * g2)
-            fe[e, a, 1] = w * (s[3] * g0 + s[1] * g1 + s[5] * g2)
-            fe[e, a, 2] = w * (s[4] * g0 + s[5] * g1 + s[2] * g2)
+    for b in prange(n_blocks):
+        res = buf[b]
+        res[:, :] = 0.0
+        for e in range(b * ne // n_blocks, (b + 1) * ne // n_blocks):
+            if alive[e] == 1:
+                nt, ns, er = one_element(e, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack,
+                                         res)
+                new_t += nt
+                new_s += ns
+                if er:
+                    n_erode += 1
+                    vol_erode += vol[e]
     return new_t, new_s, n_erode, vol_erode
 
 
 @njit(parallel=True, cache=True)
-def gather_residual(fe, alive, node_ptr, node_elem, node_local, node_live, res):
-    """res = -f_int, node by node (no write conflicts)."""
+def reduce_residual(buf, res):
+    """res = sum of the per-thread copies (res = -f_int)."""
     nn = res.shape[0]
     for n in prange(nn):
-        r0 = r1 = r2 = 0.0
-        if node_live[n] > 0:
-            for k in range(node_ptr[n], node_ptr[n + 1]):
-                e = node_elem[k]
-                if alive[e] == 1:
-                    a = node_local[k]
-                    r0 -= fe[e, a, 0]
-                    r1 -= fe[e, a, 1]
-                    r2 -= fe[e, a, 2]
-        res[n, 0] = r0
-        res[n, 1] = r1
-        res[n, 2] = r2
+        for i in range(3):
+            r = 0.0
+            for b in range(buf.shape[0]):
+                r += buf[b, n, i]
+            res[n, i] = r
 
 
 @njit(parallel=True, cache=True)
@@ -133,8 +147,8 @@ def integrate(u, v, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
 
 @njit(cache=True)
 def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, conn, grad, vol, band, prm,
-            kt, kc, dmt, dmc, alive, cause, crack, node_live, node_ptr, node_elem, node_local,
-            presc, vpresc, group, damping, pk, pick_v, cand, kpen, fe, res, samples, acc):
+            kt, kc, dmt, dmc, alive, cause, crack, node_live,
+            presc, vpresc, group, damping, pk, pick_v, cand, kpen, buf, res, samples, acc):
     """Run n_steps steps; returns the number of sample rows written."""
     cout = np.zeros(4)
     n_rows = 0
@@ -144,8 +158,8 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, c
     for step in range(n_steps):
         t = acc[ACC_T]
         ramp = 1.0 if ramp_time <= 0.0 else min(1.0, t / ramp_time)
-        nt, ns, ner, ver = element_forces(x_ref, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
-                                          crack, fe)
+        nt, ns, ner, ver = element_forces(u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
+                                crack, buf)
         acc[ACC_CRACK_T] += nt
         acc[ACC_CRACK_S] += ns
         if ner > 0:
@@ -156,7 +170,7 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, c
                     alive[e] = 0
                     for a in range(4):
                         node_live[conn[e, a]] -= 1
-        gather_residual(fe, alive, node_ptr, node_elem, node_local, node_live, res)
+        reduce_residual(buf, res)
         for i in range(3):
             pk[9 + i] = pick_v[i] * ramp
         if cand.shape[0] > 0:

@@ -8,6 +8,7 @@ fragments, and can checkpoint.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from . import explicit as ex
@@ -51,7 +52,7 @@ class Simulation:
         self.pick_on = False
         self.kpen = np.zeros(nn)
         self.cand = np.zeros(0, np.int64)
-        self.fe = np.zeros((ne, 4, 3))
+        self.buf = np.zeros((max(1, numba.get_num_threads()), nn, 3))
         self.res = np.zeros((nn, 3))
         self.acc = np.zeros(ex.N_ACC)
         self.fragment_volume = 0.0
@@ -91,12 +92,18 @@ class Simulation:
         d = self.disc
         rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
                           self.inv_mass, d.conn, d.grad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
-                          self.dmc, self.alive, self.cause, self.crack, self.node_live, d.node_ptr, d.node_elem,
-                          d.node_local, self.presc, self.vpresc, self.group, self.damping, self.pk, self.pick_v,
-                          self.cand, self.kpen, self.fe, self.res, samples, self.acc)
+                          self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc, self.vpresc,
+                          self.group, self.damping, self.pk, self.pick_v, self.cand, self.kpen, self._buffers(),
+                          self.res, samples, self.acc)
         self.steps += n_steps
         self.dt = dt
         return samples[:rows]
+
+    def _buffers(self):
+        t = max(1, numba.get_num_threads())
+        if self.buf.shape[0] != t:
+            self.buf = np.zeros((t, self.disc.n_nodes, 3))
+        return self.buf
 
     def detach_fragments(self) -> float:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
