@@ -4,19 +4,21 @@ Three parameters, three targets, each mostly governed by one of them: E by the Y
 cylinder with frictionless platens is homogeneous, its slope is E), UCS by the cohesion (the
 Drucker-Prager onset in uniaxial compression is 2 c cos(phi) / (1 - sin(phi)), phi kept at the lab's),
 BTS by the tensile strength (Rankine onset at the disc centre, shifted by the softening and the strip
-load). A multiplicative fixed-point update on each converges in a few iterations. G_f follows ft through
-the K_Ic correlation unless it is given (`fracture_energy` in `start`).
+load). A multiplicative fixed-point update on each converges in a few iterations. G_f is the estimate
+from the lab's sigma_t and E (K_Ic = 0.145 sigma_t) unless `fracture_energy` (or `start`) gives it;
+it is held fixed during the fit, and G_c keeps its ratio to it.
 """
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
-from .material import DEFAULT_GC_OVER_GF, Material, fracture_energy_estimate
+from .material import Material
 from .virtual_tests import VirtualTestSetup, brazilian_test, ucs_test
 
 FIDELITY_TESTS = {
-    "smoke": (VirtualTestSetup(ucs_element=8e-3, bts_element=3.5e-3, transits=15.0), 3),
+    "smoke": (VirtualTestSetup(ucs_element=8e-3, bts_element=3.5e-3, transits=25.0), 3),
     "coarse": (VirtualTestSetup(ucs_element=6e-3, bts_element=2.5e-3, transits=25.0), 6),
     "paper": (VirtualTestSetup(ucs_element=5e-3, bts_element=1.5e-3, transits=30.0), 8),
 }
@@ -33,12 +35,15 @@ class Calibration:
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, tolerance=0.03, keep_fracture_energy=False) -> Calibration:
+              seed=0, progress=None, start=None, tolerance=0.03, fracture_energy=None) -> Calibration:
     t0 = time.perf_counter()
     vt, max_iter = FIDELITY_TESTS[fidelity]
     mat = start or Material.from_lab(density=density, young=young, poisson=poisson, bts=bts, cohesion=cohesion,
                                      friction_angle_deg=friction_angle_deg)
-    gc_ratio = mat.compressive_fracture_energy / mat.fracture_energy if mat.fracture_energy else DEFAULT_GC_OVER_GF
+    if fracture_energy is not None:  # G_f given: G_c keeps its ratio to it
+        ratio = mat.compressive_fracture_energy / mat.fracture_energy
+        mat = dataclasses.replace(mat, fracture_energy=fracture_energy,
+                                  compressive_fracture_energy=ratio * fracture_energy)
     targets = {"ucs": float(ucs), "bts": float(bts), "young": float(young)}
     iterations, best, best_err = [], None, float("inf")
     for it in range(max_iter):
@@ -46,9 +51,9 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         b = brazilian_test(mat, vt)
         got = {"ucs": u.strength, "bts": b.strength, "young": u.young}
         err = {k: got[k] / targets[k] - 1.0 for k in targets}
-        iterations.append({"iteration": it, "young": mat.young, "tensile_strength": mat.tensile_strength,
-                           "cohesion": mat.cohesion, "fracture_energy": mat.fracture_energy, **got,
-                           "steps": u.steps + b.steps})
+        iterations.append({"iteration": it, "param_young": mat.young, "param_tensile_strength": mat.tensile_strength,
+                           "param_cohesion": mat.cohesion, "param_fracture_energy": mat.fracture_energy,
+                           **{f"achieved_{k}": v for k, v in got.items()}, "steps": u.steps + b.steps})
         worst = max(abs(e) for e in err.values())
         if worst < best_err:
             best, best_err = (mat, got), worst
@@ -56,12 +61,18 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
             progress(it + 1, max_iter, 0.0, worst, time.perf_counter() - t0)
         if worst <= tolerance:
             break
-        new_ft = mat.tensile_strength * targets["bts"] / got["bts"]
-        new_e = mat.young * targets["young"] / got["young"]
-        gf = mat.fracture_energy if keep_fracture_energy else fracture_energy_estimate(new_ft, new_e, poisson)
-        mat = dataclasses.replace(mat, young=new_e, tensile_strength=new_ft,
-                                  cohesion=mat.cohesion * targets["ucs"] / got["ucs"], fracture_energy=gf,
-                                  compressive_fracture_energy=gc_ratio * gf)
+        # BTS answers ft less than one to one when shear damage near the strips shares the work (layer b:
+        # about 0.3): a secant on log(BTS) vs log(ft) from the last two trials, clipped to [0.2, 1.5].
+        slope = 1.0
+        if len(iterations) >= 2:
+            p0, p1 = iterations[-2], iterations[-1]
+            dl = math.log(p1["param_tensile_strength"] / p0["param_tensile_strength"])
+            if abs(dl) > 1e-6:
+                slope = min(1.5, max(0.2, math.log(p1["achieved_bts"] / p0["achieved_bts"]) / dl))
+        # G_f stays at its estimate from the lab's sigma_t and E (a property of the rock, not of the fit)
+        mat = dataclasses.replace(mat, young=mat.young * targets["young"] / got["young"],
+                                  tensile_strength=mat.tensile_strength * (targets["bts"] / got["bts"]) ** (1 / slope),
+                                  cohesion=mat.cohesion * targets["ucs"] / got["ucs"])
     mat, got = best
     notes = (f"fidelity {fidelity}: UCS cylinder {vt.diameter * 1e3:.0f}x{vt.ucs_height * 1e3:.0f} mm at "
              f"{vt.ucs_element * 1e3:.1f} mm, Brazilian disc {vt.diameter * 1e3:.0f}x{vt.bts_thickness * 1e3:.0f} mm "
