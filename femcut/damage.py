@@ -21,7 +21,8 @@ import math
 
 from numba import njit
 
-from .material import P_CRACK_D, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_FC, P_FT, P_GC, P_GF, P_LAMBDA, P_MU
+from .material import (P_CRACK_D, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_ERODE_T, P_FC, P_FT, P_GC, P_GF, P_LAMBDA,
+                       P_MU)
 
 SQRT3 = math.sqrt(3.0)
 
@@ -133,10 +134,10 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
         crack[e] |= 2
     cause = 0
     dcrit = prm[P_DCRIT]
-    if dt[e] >= dcrit:
-        cause = 1
-    elif dc[e] >= dcrit:
+    if dc[e] >= dcrit:
         cause = 2
+    elif dt[e] >= dcrit and prm[P_ERODE_T] != 0.0:
+        cause = 1
     wt, wc = 1.0 - dt[e], 1.0 - dc[e]
     if wt == wc:
         return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12), cause

@@ -42,6 +42,11 @@ class Material:
     critical_damage: float = 0.99       # erosion when d_t or d_c reaches this
     strain_limit: float = 0.25          # erosion when the largest principal strain passes this
     crack_damage: float = 0.9           # an element counts as a (tensile / shear) crack past this damage
+    # A fully cracked element is an open crack only while it is stretched; closed, it still carries
+    # compression through s_-. Eroding it at d_t = d_crit (the classic rule) removes the rock that the pick
+    # is pressing on. Default: tensile damage never erodes; cracked elements leave the connectivity
+    # (fragments are what the cracks cut off) and erode at the strain limit once they gape.
+    erode_on_tensile_damage: bool = False
 
     @classmethod
     def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,
@@ -94,8 +99,10 @@ class Material:
         out[P_DCRIT], out[P_STRAIN_LIMIT] = self.critical_damage, self.strain_limit
         out[P_CRACK_D] = self.crack_damage
         out[P_ELASTIC] = 1.0 if elastic else 0.0
+        out[P_ERODE_T] = 1.0 if self.erode_on_tensile_damage else 0.0
         return out
 
 
-P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC = range(12)
-N_PARAMS = 12
+(P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC,
+ P_ERODE_T) = range(13)
+N_PARAMS = 13

@@ -109,7 +109,8 @@ class Simulation:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
         if self.anchor.size == 0:
             return 0.0
-        frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes)
+        frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes,
+                               cracked=self.dmt >= self.material.critical_damage)
         new = frag >= 0
         if new.any():
             base = self.fragment_id.max() + 1
