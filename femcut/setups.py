@@ -41,10 +41,10 @@ class LinearCutSetup:
     resolution: float = 1e-3
     seed: int = 0
     # femcut extras
-    fine_half_width: float = 5e-3    # fine mesh |y - centre| below this (chips reach about 2.5 x the cut depth)
-    fine_depth: float = 5e-3         # fine mesh this deep below the top face
+    fine_half_width: float = 4.5e-3  # fine mesh |y - centre| below this (chips reach about 2 x the cut depth)
+    fine_depth: float = 4e-3         # fine mesh this deep below the top face (2 x the cut depth)
     start_clearance: float = 0.5e-3  # pick surface starts this far in front of the front face
-    growth: float = 1.3
+    growth: float = 1.5              # fast coarsening: a tensor grid carries fine lines through the block
     damping: float = 0.02            # Cundall local damping; dynamic test, kept small
     mass_scaling: float = 1.0
     penalty_scale: float = 0.8

@@ -23,7 +23,7 @@ STATE_ARRAYS = ("u", "v", "kt", "kc", "dmt", "dmc", "alive", "cause", "crack", "
 
 class Simulation:
     def __init__(self, disc: Discretisation, material: Material, *, elastic=False, mass_scaling=1.0,
-                 damping=0.0, dt_safety=0.5):
+                 damping=0.0, dt_safety=0.7):
         self.disc, self.material, self.elastic = disc, material, elastic
         nn, ne = disc.n_nodes, disc.n_elements
         self.x_ref = disc.points
@@ -79,6 +79,9 @@ class Simulation:
         return self.material.p_wave_speed / np.sqrt(self.mass_scaling)
 
     def stable_dt(self) -> float:
+        """dt_safety x smallest live altitude / cp. A Lanczos estimate of the largest eigenfrequency of the
+        lumped-mass tensor-grid meshes gives dt_crit = 2 / omega_max = 0.98-1.0 x altitude / cp; 0.7 leaves
+        room for the contact penalty on the same nodes (sqrt(1.4^2 + 0.8) = 1.66 < 2)."""
         live = self.alive == 1
         h = self.disc.altitude[live].min() if live.any() else self.disc.altitude.min()
         return self.dt_safety * h / self.wave_speed

@@ -30,6 +30,7 @@ class VirtualTestSetup:
     damping: float = 0.7
     strip_half_angle_deg: float = 6.0
     stop_fraction: float = 0.7       # stop once the force has dropped below this fraction of the peak
+    dt_safety: float = 0.5           # Cundall damping acts per step: more steps per transit, closer to static
 
 
 @dataclasses.dataclass
@@ -66,7 +67,7 @@ def ucs_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elas
              max_strain=None) -> TestResult:
     mesh = extruded_disc(vt.diameter / 2, vt.ucs_height, vt.ucs_element)
     d = discretise(mesh)
-    sim = Simulation(d, material, elastic=elastic, damping=vt.damping)
+    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
     x = d.points
     top = np.nonzero(x[:, 2] > vt.ucs_height - 1e-9)[0]
     bottom = np.nonzero(x[:, 2] < 1e-9)[0]
@@ -101,7 +102,7 @@ def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup()
     n_layers = max(3, round(vt.bts_thickness / (3 * vt.bts_element)))
     mesh = extruded_disc(r, vt.bts_thickness, vt.bts_element, n_layers=n_layers)
     d = discretise(mesh)
-    sim = Simulation(d, material, elastic=elastic, damping=vt.damping)
+    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
     x = d.points
     rad = np.hypot(x[:, 0], x[:, 1])
     rim = rad > r - 1e-9

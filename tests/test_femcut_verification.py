@@ -74,7 +74,7 @@ def _quarter_space_indentation(rock, depth, h, tip_radius, friction=0.0, damping
     """Quarter of an elastic half-space (symmetry planes x = 0 and y = 0), pick axis on their line."""
     ax = graded_axis(0, size, 0, 8 * h, h, 1.25, 20 * h)
     d = discretise(box(ax, ax, -ax[::-1]))
-    sim = Simulation(d, rock, elastic=True, damping=damping)
+    sim = Simulation(d, rock, elastic=True, damping=damping, dt_safety=0.5)  # at 0.7 the exponent is 2.22
     x = d.points
     sim.prescribe(np.nonzero(x[:, 0] < 1e-12)[0], 0)
     sim.prescribe(np.nonzero(x[:, 1] < 1e-12)[0], 1)

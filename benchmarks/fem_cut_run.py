@@ -1,0 +1,55 @@
+"""One femcut linear cut (or indentation) with a material from a calibration.json, reduced with
+compare's metrics; prints the metrics, wall time and element count, writes them as JSON.
+
+The paper-fidelity cut uses the coarse calibration: the crack band carries the parameters to the
+0.5 mm mesh (DESIGN.md section 5).
+Run: .venv/bin/python benchmarks/fem_cut_run.py runs/fem_b_cut_coarse_v2/calibration.json \
+        --resolution 0.5 --out runs/fem_b_cut_paper
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import femcut
+from compare.metrics import summarize_indentation, summarize_linear_cut
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("calibration")
+    ap.add_argument("--resolution", type=float, default=0.5, help="mm")
+    ap.add_argument("--travel", type=float, default=20.0, help="mm")
+    ap.add_argument("--velocity", type=float, default=1.0, help="m/s")
+    ap.add_argument("--test", default="linear_cut", choices=("linear_cut", "indentation"))
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args()
+    cal = json.loads(Path(args.calibration).read_text())
+    material = femcut.Material(**cal["material"])
+    t0 = time.perf_counter()
+
+    def progress(step, total, disp, force, elapsed):
+        if step % (20 * 1000) < 1000:
+            print(f"step {step}/{total} travel {disp * 1e3:.2f} mm F {force / 1e3:.3f} kN {elapsed:.0f} s", flush=True)
+
+    if args.test == "linear_cut":
+        setup = femcut.LinearCutSetup(resolution=args.resolution * 1e-3, travel=args.travel * 1e-3,
+                                      velocity=args.velocity)
+        res = femcut.run_linear_cut(material, femcut.Pick(), setup, out_dir=args.out, progress=progress)
+        metrics = summarize_linear_cut(res, steady_from=4e-3)
+    else:
+        setup = femcut.IndentationSetup(resolution=args.resolution * 1e-3, velocity=args.velocity)
+        res = femcut.run_indentation(material, femcut.Pick(), setup, out_dir=args.out, progress=progress)
+        metrics = summarize_indentation(res)
+    out = {"test": args.test, "resolution_mm": args.resolution, "n_elements": res.n_bodies, "steps": res.steps,
+           "wall_s": time.perf_counter() - t0, "interrupted": res.interrupted, **metrics,
+           "cracks_tensile": int(res.cracks_tensile[-1]), "cracks_shear": int(res.cracks_shear[-1]),
+           "info": res.info}
+    Path(args.out, "summary.json").write_text(json.dumps(out, indent=2, default=float))
+    print(json.dumps({k: v for k, v in out.items() if k != "info"}, default=float))
+
+
+if __name__ == "__main__":
+    main()
