@@ -13,14 +13,15 @@ import numpy as np
 from numba import njit
 
 from . import laws
-from .laws import interaction_forces, interaction_energy, NPAR, INTACT, BROKEN, CONTACT
+from .laws import (interaction_forces_serial, interaction_forces_parallel, interaction_energy, NPAR,
+                   INTACT, BROKEN, CONTACT)
 from .walls import wall_forces, wall_energy
-from .integrate import integrate
+from .integrate import integrate_serial, integrate_parallel
 from .neighbors import find_pairs, contact_pairs, particle_adjacency, csr_by_first
 
 
 @njit(cache=True)
-def advance(nsteps, step0, dt, par, skin,
+def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin,
             pos, vel, angvel, rad, mass, inertia, fixmode, vpresc, force_out, pos_build,
             ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos,
             fi, ti, tj, adj_ptr, adj_k, adj_side, fw, tw,
@@ -89,6 +90,9 @@ class Simulation:
         self.par = np.asarray(par, float).copy()
         assert len(self.par) == NPAR
         self.skin = skin_factor * self.rad.min()
+        import numba
+        self.threads = numba.get_num_threads()
+        self.parallel_min_interactions = 200_000
         self.step = 0
         self.time = 0.0
         self.dt = None
@@ -206,6 +210,13 @@ class Simulation:
         return safety * t
 
     # ---- running ------------------------------------------------------------------------------
+    def _kernels(self):
+        # threads only pay on big systems (a prange launch costs microseconds, and on a loaded
+        # 2-core machine a descheduled worker stalls the whole step)
+        if self.threads > 1 and len(self.ii) > self.parallel_min_interactions:
+            return interaction_forces_parallel, integrate_parallel
+        return interaction_forces_serial, integrate_serial
+
     def run(self, nsteps):
         """Advance nsteps (rebuilding contacts when needed). Returns the mean pick force and mean
         plane forces (forces ON the particles) over these steps."""
@@ -213,7 +224,7 @@ class Simulation:
         self.plane_force_sum[:] = 0.0
         left = nsteps
         while left > 0:
-            done = advance(left, self.step, self.dt, self.par, self.skin,
+            done = advance(*self._kernels(), left, self.step, self.dt, self.par, self.skin,
                            self.pos, self.vel, self.angvel, self.rad, self.mass, self.inertia,
                            self.fixmode, self.vpresc, self.force_out, self.pos_build,
                            self.ii, self.jj, self.kind, self.d0, self.nprev, self.fs, self.mb, self.mt,

@@ -10,7 +10,15 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, inline="always")
+def _damped(f, v, m, alpha, dt):
+    """New velocity under force f with local damping; returns (v_new, damping work, kinetic)."""
+    vt = v + 0.5 * dt * f / m
+    sg = 1.0 if vt > 0.0 else (-1.0 if vt < 0.0 else 0.0)
+    vn = v + dt * (f - alpha * abs(f) * sg) / m
+    return vn, alpha * abs(f) * sg * 0.5 * (v + vn) * dt, 0.5 * m * v * vn
+
+
 def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, adj_side,
               fi, ti, tj, fw, tw, force_out, alpha, dt, pos_build):
     """One step for all particles. Returns (kinetic energy, damping dissipation this step,
@@ -42,31 +50,22 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, 
                 vel[p, c] = vpresc[p, c]
                 angvel[p, c] = 0.0
         else:
-            ff = (f0, f1, f2)
-            tt = (t0, t1, t2)
-            for c in range(3):
-                if fm == 2 and c == 2:
-                    presc += -f2 * vpresc[p, 2] * dt
-                    vel[p, 2] = vpresc[p, 2]
-                    continue
-                f = ff[c]
-                v = vel[p, c]
-                vt = v + 0.5 * dt * f / m
-                sg = 1.0 if vt > 0.0 else (-1.0 if vt < 0.0 else 0.0)
-                fd = f - alpha * abs(f) * sg
-                vn = v + dt * fd / m
-                damp += alpha * abs(f) * sg * 0.5 * (v + vn) * dt
-                ke += 0.5 * m * v * vn
-                vel[p, c] = vn
-                t = tt[c]
-                w = angvel[p, c]
-                wt = w + 0.5 * dt * t / I
-                sg = 1.0 if wt > 0.0 else (-1.0 if wt < 0.0 else 0.0)
-                td = t - alpha * abs(t) * sg
-                wn = w + dt * td / I
-                damp += alpha * abs(t) * sg * 0.5 * (w + wn) * dt
-                ke += 0.5 * I * w * wn
-                angvel[p, c] = wn
+            if fm == 2:
+                presc += -f2 * vpresc[p, 2] * dt
+                vel[p, 2] = vpresc[p, 2]
+            else:
+                vel[p, 2], dd, kk = _damped(f2, vel[p, 2], m, alpha, dt)
+                damp += dd; ke += kk
+            vel[p, 0], dd, kk = _damped(f0, vel[p, 0], m, alpha, dt)
+            damp += dd; ke += kk
+            vel[p, 1], dd, kk = _damped(f1, vel[p, 1], m, alpha, dt)
+            damp += dd; ke += kk
+            angvel[p, 0], dd, kk = _damped(t0, angvel[p, 0], I, alpha, dt)
+            damp += dd; ke += kk
+            angvel[p, 1], dd, kk = _damped(t1, angvel[p, 1], I, alpha, dt)
+            damp += dd; ke += kk
+            angvel[p, 2], dd, kk = _damped(t2, angvel[p, 2], I, alpha, dt)
+            damp += dd; ke += kk
         d2 = 0.0
         for c in range(3):
             pos[p, c] += dt * vel[p, c]
@@ -74,3 +73,8 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, 
             d2 += dd * dd
         maxd2 = max(maxd2, d2)
     return ke, damp, presc, maxd2
+
+
+# one source, two compilations: serial (best on a loaded machine) and threaded
+integrate_serial = njit(cache=True)(integrate)
+integrate_parallel = njit(cache=True, parallel=True)(integrate)

@@ -25,7 +25,6 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, parallel=True)
 def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, mt,
                        sig_t, coh, broken_step, crack_type, crack_pos,
                        fi_out, ti_out, tj_out, par, step, dt):
@@ -210,7 +209,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
     return n_t, n_s, fric, e_break
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
     """Elastic energy stored in bonds and contacts."""
     law = int(par[LAW])
@@ -241,3 +240,8 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
             kn = 2.0 * Ec * ri * rj / L if law == LAW_JCFPM else np.pi * rmin * rmin * Ec / L
             e += 0.5 * kn * (L - d) ** 2 + 0.5 * s2 / (kn / kratio)
     return e
+
+
+# one source, two compilations: serial (best on a loaded machine) and threaded
+interaction_forces_serial = njit(cache=True)(interaction_forces)
+interaction_forces_parallel = njit(cache=True, parallel=True)(interaction_forces)

@@ -17,8 +17,11 @@ def find_pairs(pos, rad, reach, skin):
         hi[c] = pos[:, c].max() + 1e-12
     cell = 2.0 * reach * rad.max() + skin
     nc = np.empty(3, np.int64)
+    # cap the cell count: one ejected particle far away must not allocate a huge grid (cells may be
+    # wider than `cell`, never narrower, so the search stays complete)
+    cap_c = max(4, int(4.0 * n ** (1.0 / 3.0)))
     for c in range(3):
-        nc[c] = max(1, int((hi[c] - lo[c]) / cell))
+        nc[c] = max(1, min(cap_c, int((hi[c] - lo[c]) / cell)))
     head = -np.ones(nc[0] * nc[1] * nc[2], np.int64)
     nxt = np.empty(n, np.int64)
     cid = np.empty((n, 3), np.int64)

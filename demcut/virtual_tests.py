@@ -52,7 +52,8 @@ def _load(sim, h0, area_or_none, v, strain_guess, max_strain, chunk, bts_dims=No
         s = f / area_or_none if area_or_none else 2.0 * f / (math.pi * bts_dims[0] * bts_dims[1])
         strains.append(eps); stresses.append(s)
         peak = max(peak, s)
-        if (peak > 0 and s < 0.7 * peak and eps > 0.3 * strain_guess) or eps > max_strain:
+        if (peak > 0 and s < 0.7 * peak and eps > 0.3 * strain_guess) or eps > max_strain \
+                or sim.step > 400_000:
             break
     return np.array(strains), np.array(stresses)
 

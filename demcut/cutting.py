@@ -1,0 +1,225 @@
+"""Pick tests: indentation and linear cutting on a graded bonded packing (docs/solver-api.md).
+
+Both share one driver: build (or resume) the simulation, run compiled chunks of `record_every`
+steps, record the chunk-mean pick reaction, find fragments every few chunks, write VTK snapshots at
+a few displacements, call `progress`, and on Ctrl-C write `checkpoint.npz` and return the partial
+result (interrupted=True).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from . import checkpoint
+from .engine import Simulation, material_par
+from .fragments import detached_mask
+from .output import write_snapshot, write_history_csv
+from .packing import PackingSpec, get_packing, overlap_stats
+from .result import RunResult
+from .walls import cone_distance
+
+FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
+
+
+def _pick_top_radius(pick, height):
+    """Radius of the pick surface at `height` above the lowest tip point."""
+    al = math.radians(pick.tip_angle_deg / 2)
+    s = height - pick.tip_radius
+    return (pick.tip_radius + s * math.sin(al)) / math.cos(al)
+
+
+def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety):
+    pk = get_packing(spec)
+    sim = Simulation(pk.pos, pk.radius, material.density * mass_scaling,
+                     material_par(material, damping=damping, elastic=elastic))
+    rng = np.random.default_rng(seed + 7919)
+    sim.bond(gamma=material.bond_range, tensile=material.bond_tensile_strength,
+             cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng)
+    sim.dt = sim.critical_dt(dt_safety)
+    return sim, pk
+
+
+def _fix_layer(sim, mask):
+    sim.fixmode[mask] = 1
+    sim.vpresc[mask] = 0.0
+
+
+def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, out_dir, progress,
+           record_every, vtk_at, hist, meta, t_prev):
+    t0 = time.time()
+    solid = 4.0 / 3.0 * np.pi * sim.rad ** 3
+    out = Path(out_dir) if out_dir else None
+    interrupted = False
+    chunk_no = len(hist["displacement"])
+    try:
+        while sim.step < total_steps:
+            n = min(record_every, total_steps - sim.step)
+            pf, _ = sim.run(n)
+            chunk_no += 1
+            fc, fn, fs = force_of(pf)
+            last = sim.step >= total_steps
+            if chunk_no % FRAGMENT_EVERY == 0 or last:
+                bi, bj = sim.intact_bonds()
+                det, lab = detached_mask(sim.n, bi, bj, base_mask)
+                vol = solid[det].sum() / (1 - porosity) - meta["volume_baseline"]
+                meta["volume"] = max(meta["volume"], vol)
+            d = disp_of()
+            hist["displacement"].append(d); hist["fc"].append(fc); hist["fn"].append(fn)
+            hist["fs"].append(fs); hist["vol"].append(meta["volume"])
+            hist["ct"].append(int(sim.acc[5])); hist["cs"].append(int(sim.acc[6]))
+            if out is not None and meta["vtk_done"] < len(vtk_at) and d >= vtk_at[meta["vtk_done"]] - 1e-12:
+                bi, bj = sim.intact_bonds()
+                _, lab = detached_mask(sim.n, bi, bj, base_mask)
+                write_snapshot(out, f"{kind}_{meta['vtk_done'] + 1:02d}", sim, lab)
+                meta["vtk_done"] += 1
+            if progress is not None:
+                progress(sim.step, total_steps, d, fc, t_prev + time.time() - t0)
+    except KeyboardInterrupt:
+        interrupted = True
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            meta["wall_s"] = t_prev + time.time() - t0
+            checkpoint.save(out / "checkpoint.npz", sim, hist, meta)
+    return interrupted, t_prev + time.time() - t0
+
+
+def _result(sim, hist, meta, wall, interrupted, info, out_dir):
+    arr = {k: np.asarray(v) for k, v in hist.items()}
+    res = RunResult(displacement=arr["displacement"].astype(float), force_cutting=arr["fc"].astype(float),
+                    force_normal=arr["fn"].astype(float), force_side=arr["fs"].astype(float),
+                    cut_volume=arr["vol"].astype(float), cracks_tensile=arr["ct"].astype(int),
+                    cracks_shear=arr["cs"].astype(int), n_bodies=int(sim.n), steps=int(sim.step),
+                    wall_s=float(wall), interrupted=interrupted, info=info)
+    eb = sim.energy_balance()
+    info.update(dt=sim.dt, energy={k: float(v) for k, v in eb.items()},
+                kinetic_fraction=float(eb["kinetic"] / max(eb["work"], 1e-300)),
+                n_bonds=int(sim.nb), contact_rebuilds=int(getattr(sim, "n_rebuilds", 0)))
+    if out_dir:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        write_history_csv(Path(out_dir) / "dem_history.csv", res)
+    return res
+
+
+def _new_hist():
+    return {k: [] for k in ["displacement", "fc", "fn", "fs", "vol", "ct", "cs"]}
+
+
+def _start(out_dir, resume):
+    if resume and out_dir and (Path(out_dir) / "checkpoint.npz").exists():
+        return checkpoint.load(Path(out_dir) / "checkpoint.npz")
+    return None
+
+
+def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+    """Linear cut: block on a fixed base, pick axis vertical (+z), tip `depth_of_cut` below the
+    top, starting just clear of the front face x = 0 and travelling +x."""
+    Lx, Ly, Lz = setup.block_size
+    yc = 0.5 * Ly
+    hw, zd = setup.zone_half_width, setup.zone_depth
+    spec = PackingSpec(box=tuple(setup.block_size), mean_radius=0.5 * setup.resolution, seed=setup.seed,
+                       zone_lo=(0.0, yc - hw, Lz - zd), zone_hi=(min(Lx, setup.travel + 8e-3), yc + hw, Lz),
+                       grade_factor=setup.grade_factor, grade_length=setup.grade_length)
+    sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety)
+    base = (sim.pos[:, 2] - sim.rad) < 0.3 * sim.rad
+    _fix_layer(sim, base)
+    x0 = -(_pick_top_radius(pick, setup.depth_of_cut) + 0.3 * setup.resolution)
+    top = (sim.pos[:, 2] + sim.rad).max()
+    sim.set_pick([x0, yc, top - setup.depth_of_cut + pick.tip_radius], [0, 0, 1], pick.tip_angle_deg / 2,
+                 pick.tip_radius, pick.friction, [setup.velocity, 0, 0])
+    total = int(math.ceil(setup.travel / setup.velocity / sim.dt))
+    hist, meta, t_prev = _new_hist(), {"volume": 0.0, "vtk_done": 0, "x0": x0}, 0.0
+    ck = _start(out_dir, resume)
+    if ck is not None:
+        state, hist, meta = ck
+        sim.load_state(state)
+        t_prev = meta.get("wall_s", 0.0)
+    else:
+        bi, bj = sim.intact_bonds()
+        det, _ = detached_mask(sim.n, bi, bj, base)
+        meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - pk.porosity))
+    vtk_at = [setup.travel * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
+
+    def disp():
+        return float(sim.pick_c[0] - meta["x0"])
+
+    def forces(pf):     # pf: force of the pick ON the particles (chunk mean)
+        return float(pf[0]), float(-pf[2]), float(-pf[1])
+
+    interrupted, wall = _drive(sim, kind="cut", total_steps=total, disp_of=disp, force_of=forces,
+                               base_mask=base, porosity=pk.porosity, out_dir=out_dir, progress=progress,
+                               record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
+                               t_prev=t_prev)
+    ov = overlap_stats(pk.pos, pk.radius)
+    info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
+            "initial_overlap_mean": ov[0], "coordination": ov[2], "rmin": float(sim.rad.min()),
+            "rmax": float(sim.rad.max()), "setup": asdict(setup), "material": asdict(material)}
+    return _result(sim, hist, meta, wall, interrupted, info, out_dir)
+
+
+DEFAULT_REGION = (0.028, 0.028, 0.024)
+
+
+def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+    """Indentation: pick axis vertical, `edge_distance` from the free face x = 0, into the top.
+    Only `model_region` is modelled: the base is fixed, faces that are cuts through the specimen
+    (not its real free faces) are held by a fixed particle layer."""
+    SX, SY, SZ = setup.specimen_size
+    Rx, Ry, Rz = setup.model_region or DEFAULT_REGION
+    Rx, Ry, Rz = min(Rx, SX), min(Ry, SY), min(Rz, SZ)
+    e = setup.edge_distance
+    yc = 0.5 * Ry
+    zone = 2.0 * setup.max_depth + 2e-3
+    spec = PackingSpec(box=(Rx, Ry, Rz), mean_radius=0.5 * setup.resolution, seed=setup.seed,
+                       zone_lo=(0.0, yc - zone, Rz - zone), zone_hi=(e + zone, yc + zone, Rz),
+                       grade_factor=setup.grade_factor, grade_length=setup.grade_length)
+    sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety)
+    x, r = sim.pos, sim.rad
+    base = (x[:, 2] - r) < 0.3 * r
+    held = base.copy()
+    if Rx < SX:
+        held |= (x[:, 0] + r) > Rx - 0.3 * r
+    if Ry < SY:
+        held |= ((x[:, 1] - r) < 0.3 * r) | ((x[:, 1] + r) > Ry - 0.3 * r)
+    _fix_layer(sim, held)
+    top = (x[:, 2] + r).max()
+    c = np.array([e, yc, top + pick.tip_radius + 0.5 * setup.resolution])
+    al = math.radians(pick.tip_angle_deg / 2)
+    gap = min(cone_distance(x[p, 0], x[p, 1], x[p, 2], c, np.array([0.0, 0, 1]), math.sin(al), math.cos(al),
+                            pick.tip_radius)[0] - r[p] for p in range(sim.n) if abs(x[p, 0] - e) < 4e-3
+              and abs(x[p, 1] - yc) < 4e-3)
+    c[2] -= gap            # first contact at displacement 0
+    sim.set_pick(c, [0, 0, 1], pick.tip_angle_deg / 2, pick.tip_radius, pick.friction, [0, 0, -setup.velocity])
+    total = int(math.ceil(setup.max_depth / setup.velocity / sim.dt))
+    hist, meta, t_prev = _new_hist(), {"volume": 0.0, "vtk_done": 0, "z0": float(c[2])}, 0.0
+    ck = _start(out_dir, resume)
+    if ck is not None:
+        state, hist, meta = ck
+        sim.load_state(state)
+        t_prev = meta.get("wall_s", 0.0)
+    else:
+        bi, bj = sim.intact_bonds()
+        det, _ = detached_mask(sim.n, bi, bj, base)
+        meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - pk.porosity))
+    vtk_at = [setup.max_depth * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
+
+    def disp():
+        return float(meta["z0"] - sim.pick_c[2])
+
+    def forces(pf):
+        # cutting = along the axis, resisting; normal = towards the near free face (-x); side = y
+        return float(-pf[2]), float(pf[0]), float(-pf[1])
+
+    interrupted, wall = _drive(sim, kind="indent", total_steps=total, disp_of=disp, force_of=forces,
+                               base_mask=base, porosity=pk.porosity, out_dir=out_dir, progress=progress,
+                               record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
+                               t_prev=t_prev)
+    info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
+            "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),
+            "setup": asdict(setup), "material": asdict(material)}
+    return _result(sim, hist, meta, wall, interrupted, info, out_dir)
