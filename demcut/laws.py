@@ -55,7 +55,13 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
         d = np.sqrt(dx * dx + dy * dy + dz * dz)
         L = ri + rj
         kd = kind[k]
-        if kd != INTACT and d >= L:
+        # contact reference distance: a pair that was bonded while overlapping (packing overlaps are
+        # locked in, not relaxed away) touches force-free at its bonding distance, so a breaking
+        # bond does not release the packing's stored overlap as a spurious explosion
+        Lc = L
+        if d0[k] > 0.0 and d0[k] < L:
+            Lc = d0[k]
+        if kd != INTACT and d >= Lc:
             # separated contact: no force, history forgotten
             fs[k, 0] = 0.0; fs[k, 1] = 0.0; fs[k, 2] = 0.0
             for c in range(3):
@@ -166,6 +172,13 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                     fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
                     li = ri - 0.5 * (L - d); lj = rj - 0.5 * (L - d)
         if broke != 0:
+            # the contact that takes over keeps part of the bond's energy: only the rest is released
+            if d < Lc:
+                if law == LAW_JCFPM:
+                    kc = 2.0 * Ec * ri * rj / L
+                else:
+                    kc = np.pi * rmin * rmin * Ec / L
+                e_break -= 0.5 * kc * (Lc - d) ** 2
             kind[k] = BROKEN
             kd = BROKEN
             broken_step[k] = step
@@ -178,8 +191,8 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
             else:
                 n_s += 1
         if kd != INTACT:
-            if d < L:
-                ov = L - d
+            if d < Lc:
+                ov = Lc - d
                 if law == LAW_JCFPM:
                     kn = 2.0 * Ec * ri * rj / L
                     li = ri - 0.5 * ov; lj = rj - 0.5 * ov
@@ -236,9 +249,13 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
             else:
                 kn = 2.0 * Ec * ri * rj / L
                 e += 0.5 * kn * (d0[k] - d) ** 2 + 0.5 * s2 / (kn / kratio)
-        elif d < L:
-            kn = 2.0 * Ec * ri * rj / L if law == LAW_JCFPM else np.pi * rmin * rmin * Ec / L
-            e += 0.5 * kn * (L - d) ** 2 + 0.5 * s2 / (kn / kratio)
+        else:
+            Lc = L
+            if d0[k] > 0.0 and d0[k] < L:
+                Lc = d0[k]
+            if d < Lc:
+                kn = 2.0 * Ec * ri * rj / L if law == LAW_JCFPM else np.pi * rmin * rmin * Ec / L
+                e += 0.5 * kn * (Lc - d) ** 2 + 0.5 * s2 / (kn / kratio)
     return e
 
 
