@@ -40,12 +40,37 @@ def _bonded(mat, pos, rad, damping, elastic, seed):
     return sim
 
 
-def _load(sim, h0, area_or_none, v, strain_guess, max_strain, chunk, bts_dims=None):
+def _gauges(pos):
+    """Particle sets for strain gauges: axial (upper/lower quarter bands of the middle half) and
+    lateral (x and y outer bands of the middle height), so platen seating does not enter E or nu."""
+    z = pos[:, 2]; zq = np.quantile(z, [0.2, 0.35, 0.65, 0.8])
+    lo = (z > zq[0]) & (z < zq[1]); hi = (z > zq[2]) & (z < zq[3])
+    mid = (z > zq[1]) & (z < zq[2])
+    g = {"lo": lo, "hi": hi}
+    for c, name in ((0, "x"), (1, "y")):
+        q = np.quantile(pos[mid, c], [0.15, 0.85])
+        g[name + "lo"] = mid & (pos[:, c] < q[0]); g[name + "hi"] = mid & (pos[:, c] > q[1])
+    return g
+
+
+def _gauge_strain(pos, ref, g):
+    def e(c, a, b):
+        return ((pos[g[b], c].mean() - pos[g[a], c].mean()) - (ref[g[b], c].mean() - ref[g[a], c].mean())) \
+            / (ref[g[b], c].mean() - ref[g[a], c].mean())
+    return -e(2, "lo", "hi"), 0.5 * (e(0, "xlo", "xhi") + e(1, "ylo", "yhi"))
+
+
+def _load(sim, h0, area_or_none, v, strain_guess, max_strain, chunk, bts_dims=None, gauges=None):
     """Move two z-platens together at v each until the stress drops below 70 % of its peak."""
     strains, stresses = [], []
     peak = 0.0
+    ref = sim.pos.copy()
+    sim.gauge_axial, sim.gauge_lateral = [], []
     while True:
         _, pf = sim.run(chunk)
+        if gauges is not None:
+            ea, el = _gauge_strain(sim.pos, ref, gauges)
+            sim.gauge_axial.append(ea); sim.gauge_lateral.append(el)
         gap = sim.plane_pt[1, 2] - sim.plane_pt[0, 2]
         eps = (h0 - gap) / h0
         f = 0.5 * (pf[0, 2] - pf[1, 2])        # mean platen load (compression positive)
@@ -78,16 +103,23 @@ def ucs_test(mat, resolution, fidelity="smoke", seed=0, ucs_guess=20e6, young_gu
     v = _speed(mat, h0, sim.dt, strain_guess, transits)
     sim.planes([[0, 0, zlo], [0, 0, zhi]], [[0, 0, 1], [0, 0, -1]], [[0, 0, v], [0, 0, -v]])
     chunk = max(20, int(0.01 * strain_guess * h0 / (2 * v) / sim.dt))
-    eps, sig = _load(sim, h0, w * w, v, strain_guess, max_strain or 4 * strain_guess, chunk)
+    eps, sig = _load(sim, h0, w * w, v, strain_guess, max_strain or 4 * strain_guess, chunk,
+                     gauges=_gauges(sim.pos))
     k = int(np.argmax(sig))
     peak = sig[k]
-    # E: least-squares slope of the pre-peak curve between 20 % and 50 % of the peak (the secant
-    # range labs use; the first few % are platen seating).
+    # E and nu: least-squares slopes of the pre-peak curve between 20 % and 50 % of the peak (the
+    # range labs use) against the gauge strains (interior particles, free of platen seating).
+    ga = np.asarray(sim.gauge_axial); gl = np.asarray(sim.gauge_lateral)
     sel = (np.arange(len(sig)) <= k) & (sig > 0.2 * peak) & (sig < 0.5 * peak)
-    young = np.polyfit(eps[sel], sig[sel], 1)[0] if sel.sum() >= 2 else float("nan")
+    if elastic:
+        sel = np.arange(len(sig)) >= len(sig) // 4
+    young = np.polyfit(ga[sel], sig[sel], 1)[0] if sel.sum() >= 2 else float("nan")
+    poisson = np.polyfit(ga[sel], gl[sel], 1)[0] if sel.sum() >= 2 else float("nan")
     a = dict(zip(["t", "s"], sim.acc[5:7]))
-    return LabResult(float(peak), float(young), eps, sig, sim.n, sim.step, time.time() - t0,
-                     int(a["t"]), int(a["s"]))
+    out = LabResult(float(peak), float(young), eps, sig, sim.n, sim.step, time.time() - t0,
+                    int(a["t"]), int(a["s"]))
+    out.poisson = float(poisson)
+    return out
 
 
 def brazilian_test(mat, resolution, fidelity="smoke", seed=0, bts_guess=4e6, young_guess=3e9,
