@@ -1,0 +1,30 @@
+"""Packing: deterministic from its seed, dense, the stated radius spread, cached."""
+import numpy as np
+
+from demcut.packing import PackingSpec, get_packing, _generate, overlap_stats
+
+
+def test_packing_deterministic_dense_and_polydisperse(tmp_path, monkeypatch):
+    monkeypatch.setenv("DEMCUT_CACHE", str(tmp_path))
+    spec = PackingSpec(box=(0.012, 0.012, 0.012), mean_radius=1e-3, seed=3)
+    a = _generate(spec)
+    b = _generate(spec)
+    assert np.array_equal(a.pos, b.pos)
+    # random dense packing of spheres in a walled box: porosity 0.36-0.42
+    assert 0.36 < a.porosity < 0.42
+    assert 1.55 < a.radius.max() / a.radius.min() <= 1.66 + 1e-9
+    mean_ov, max_ov, coord = overlap_stats(a.pos, a.radius)
+    assert mean_ov < 0.03           # relaxed: mean overlap below 3 % of the pair's radius sum
+    assert 4.5 < coord < 8
+    c = get_packing(spec)            # written to and then read from the cache
+    d = get_packing(spec)
+    assert np.array_equal(c.pos, d.pos) and list(tmp_path.glob("pack_*.npz"))
+
+
+def test_graded_packing_is_finer_in_the_zone():
+    spec = PackingSpec(box=(0.03, 0.02, 0.01), mean_radius=1e-3, seed=1, zone_lo=(0, 0.007, 0.005),
+                       zone_hi=(0.03, 0.013, 0.01), grade_factor=2.0, grade_length=4e-3)
+    p = _generate(spec)
+    inz = (p.pos[:, 1] > 0.007) & (p.pos[:, 1] < 0.013) & (p.pos[:, 2] > 0.005)
+    far = (p.pos[:, 1] < 0.002) & (p.pos[:, 2] < 0.003)
+    assert p.radius[far].mean() > 1.5 * p.radius[inz].mean()

@@ -1,0 +1,122 @@
+"""demcut verification: elastic cone indentation (Sneddon), energy balance, determinism, symmetric
+cut, resume, elastic modulus scaling, and the JCFpm reference workload. CI-fast sizes; the
+tolerances say why they are what they are."""
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from demcut import (IndentationSetup, LinearCutSetup, Pick, run_indentation, run_linear_cut,
+                    table5_material)
+from demcut.virtual_tests import ucs_test
+
+MAT = table5_material()
+
+
+@pytest.fixture(scope="module")
+def elastic_props():
+    # E and nu of the assembly from an elastic virtual UCS at the same particle size
+    u = ucs_test(MAT, 1e-3, "smoke", elastic=True, max_strain=2e-3, ucs_guess=20e6, young_guess=3e9)
+    return u.young, u.poisson
+
+
+@pytest.fixture(scope="module")
+def elastic_indent():
+    # mass scaling 100 keeps the 0.5 m/s indentation quasi-static (v / c ~ 0.005) in few steps;
+    # frictionless pick as in Sneddon's problem
+    st = IndentationSetup(resolution=1e-3, max_depth=2e-3, model_region=(0.018, 0.02, 0.014),
+                          mass_scaling=100.0, record_every=100, grade_factor=2.0, grade_length=4e-3)
+    return run_indentation(MAT, Pick(friction=0.0), st, elastic=True)
+
+
+def test_elastic_assembly_modulus(elastic_props):
+    E, nu = elastic_props
+    # Table 5's E_c = 3.0 GPa gives the paper's macro E (3.10 GPa for layer b) within 15 %; a bonded
+    # packing with gamma = 1.2 has 0 < nu < 0.3
+    assert 2.6e9 < E < 3.6e9
+    assert 0.0 < nu < 0.3
+
+
+def test_sneddon_cone(elastic_indent, elastic_props):
+    E, nu = elastic_props
+    r = elastic_indent
+    h, F = r.displacement, r.force_cutting
+    al = math.radians(40.0)
+    # Scaling: fitted where h > 2 mean radii (below that the pick loads single particles and F ~ h).
+    # The local exponent rises towards 2 with h / r (1.8 at h = 4 r at this resolution): band 1.6-2.3.
+    sel = h > 1.0e-3
+    expo = np.polyfit(np.log(h[sel]), np.log(F[sel]), 1)[0]
+    assert 1.6 < expo < 2.3, expo
+    # Prefactor at h = 2 mm: Sneddon is approximate for a 40 deg half-angle (10-25 %), the modelled
+    # region is clamped 9-14 contact radii away (stiffer, order 10-30 %), and the contact radius is
+    # only ~2 particle radii (discrete, stiffer surface layer): band 0.8-2.0 here, tighter in the
+    # slow test at 0.5 mm.
+    k = int(np.argmax(h))
+    sneddon = 2 / math.pi * E / (1 - nu ** 2) * math.tan(al) * h[k] ** 2
+    assert 0.8 < F[k] / sneddon < 2.0, F[k] / sneddon
+
+
+def test_energy_balance_elastic(elastic_indent):
+    # pick work = strain energy + kinetic + damping + friction within 2 % (issue 3)
+    e = elastic_indent.info["energy"]
+    assert abs(e["relative_error"]) < 0.02, e
+    assert e["bond_break"] == 0.0
+
+
+@pytest.fixture(scope="module")
+def smoke_cut():
+    return run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=2e-3, travel=6e-3, record_every=500))
+
+
+def test_energy_balance_fracturing_cut(smoke_cut):
+    # with bonds breaking: work = strain + kinetic + damping + friction + released bond energy, 2 %
+    e = smoke_cut.info["energy"]
+    assert abs(e["relative_error"]) < 0.02, e
+    assert smoke_cut.cracks_tensile[-1] + smoke_cut.cracks_shear[-1] > 0
+
+
+def test_symmetric_cut_side_force(smoke_cut):
+    # the pick runs on the block's mid-plane: the mean side force must be small against the mean
+    # cutting force (random packing breaks the symmetry locally; 15 % of Fc at smoke resolution)
+    r = smoke_cut
+    eng = r.displacement > 2e-3
+    assert abs(r.force_side[eng].mean()) < 0.15 * r.force_cutting[eng].mean()
+    assert r.force_cutting[eng].mean() > 0
+    assert np.all(np.diff(r.cut_volume) >= 0)
+
+
+def test_same_seed_same_result():
+    st = LinearCutSetup(resolution=2e-3, travel=3e-3, record_every=500)
+    a = run_linear_cut(MAT, Pick(), st)
+    b = run_linear_cut(MAT, Pick(), st)
+    for f in ("displacement", "force_cutting", "force_normal", "force_side", "cut_volume", "cracks_tensile"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+
+
+def test_interrupt_and_resume(tmp_path):
+    st = LinearCutSetup(resolution=2e-3, travel=3e-3, record_every=500)
+    full = run_linear_cut(MAT, Pick(), st)
+    calls = {"n": 0}
+
+    def stop(step, total, d, f, el):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise KeyboardInterrupt
+
+    part = run_linear_cut(MAT, Pick(), st, out_dir=tmp_path, progress=stop)
+    assert part.interrupted and (tmp_path / "checkpoint.npz").exists()
+    assert len(part.displacement) == 5
+    rest = run_linear_cut(MAT, Pick(), st, out_dir=tmp_path, resume=True)
+    assert not rest.interrupted and rest.steps == full.steps
+    # same physics after resume; the contact list is rebuilt at other times, so sums may differ in
+    # the last bits: 1e-6 relative on the force history
+    np.testing.assert_allclose(rest.force_cutting, full.force_cutting, rtol=1e-6, atol=1e-6 * abs(full.force_cutting).max())
+
+
+def test_modulus_scales_with_contact_modulus():
+    # E of the assembly is linear in the contact/bond modulus (the calibration relies on it): 3 %
+    a = ucs_test(MAT, 2e-3, "smoke", elastic=True, max_strain=1.5e-3)
+    m2 = replace(MAT, contact_modulus=2 * MAT.contact_modulus, bond_modulus=2 * MAT.bond_modulus)
+    b = ucs_test(m2, 2e-3, "smoke", elastic=True, max_strain=1.5e-3)
+    assert abs(b.young / a.young / 2 - 1) < 0.03
