@@ -1,0 +1,57 @@
+"""femcut meshes (volumes, graded spacing, pick axis on a node) and fragment detection."""
+import math
+
+import numpy as np
+
+from femcut import IndentationSetup, LinearCutSetup, Pick
+from femcut.contact import cone_distance, pick_vector
+from femcut.cutting import cone_radius_at, indentation_mesh, linear_cut_mesh
+from femcut.discretise import discretise
+from femcut.fragments import fragment_labels
+from femcut.mesh import box, extruded_disc, graded_axis
+
+
+def test_cylinder_mesh_volume_and_orientation():
+    """Ring-point Delaunay disc, extruded: all tets positive, volume within 1 % of pi r^2 H (polygon)."""
+    d = discretise(extruded_disc(0.025, 0.1, 5e-3))
+    assert np.all(d.vol > 0)
+    assert abs(d.vol.sum() / (math.pi * 0.025 ** 2 * 0.1) - 1) < 0.01
+    assert abs(d.volume_mass.sum() / d.vol.sum() - 1) < 1e-12  # row-sum lumped mass carries the volume
+
+
+def test_graded_axis_spacing_and_through_point():
+    x = graded_axis(0.0, 0.06, 0.001, 0.017, 1e-3, 1.3, 6e-3, through=0.009)
+    assert x[0] == 0.0 and abs(x[-1] - 0.06) < 1e-15 and np.all(np.diff(x) > 0)
+    assert np.min(np.abs(x - 0.009)) < 1e-15
+    steps = np.diff(x)
+    assert steps.max() <= 6e-3 * 1.5 and np.all(steps[(x[:-1] > 0.001) & (x[1:] < 0.017)] < 1.2e-3)
+
+
+def test_pick_axis_hits_a_node_of_both_test_meshes():
+    m = indentation_mesh(IndentationSetup(resolution=2e-3))
+    assert np.min(np.hypot(m.p[0] - 9e-3, m.p[1])[m.p[2] > -1e-12]) < 1e-12
+    m = linear_cut_mesh(LinearCutSetup(resolution=2e-3), Pick())
+    assert np.min(np.abs(m.p[1])) < 1e-12
+
+
+def test_cone_start_clears_the_front_face():
+    """The cut starts with the pick's widest point at the top face clear of x = 0."""
+    pick = Pick()
+    r = cone_radius_at(pick, 2e-3)
+    pk = pick_vector((-r - 0.5e-3, 0, -2e-3 + pick.tip_radius), (0, 0, 1), 80.0, pick.tip_radius, 0.2, (1, 0, 0))
+    d_top, *_ = cone_distance(0.0, 0.0, 0.0, pk)
+    assert abs(d_top - 0.5e-3 * math.cos(math.radians(40))) < 1e-9
+
+
+def test_fragments_are_what_cracks_cut_off():
+    """Two cubes of cells joined by one layer: crack that layer and the upper cube is a fragment."""
+    mesh = box(np.linspace(0, 3, 4), np.linspace(0, 1, 2), np.linspace(0, 1, 2))
+    d = discretise(mesh)
+    alive = np.ones(d.n_elements, np.int8)
+    base = np.nonzero(d.points[:, 0] < 1e-12)[0]
+    cx = d.points[d.conn].mean(axis=1)[:, 0]
+    assert np.all(fragment_labels(d.conn, alive, base, d.n_nodes) == -1)
+    cracked = (cx > 1) & (cx < 2)
+    labels = fragment_labels(d.conn, alive, base, d.n_nodes, cracked=cracked)
+    # elements of the last cell only touch cracked ones: a fragment; the first cell is attached
+    assert np.all(labels[cx > 2] >= 0) and np.all(labels[cx < 1] == -1) and np.all(labels[cracked] == -1)
