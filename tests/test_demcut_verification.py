@@ -76,14 +76,44 @@ def test_energy_balance_fracturing_cut(smoke_cut):
     assert smoke_cut.cracks_tensile[-1] + smoke_cut.cracks_shear[-1] > 0
 
 
-def test_symmetric_cut_side_force(smoke_cut):
-    # the pick runs on the block's mid-plane: the mean side force must be small against the mean
-    # cutting force (random packing breaks the symmetry locally; 15 % of Fc at smoke resolution)
+def test_cut_volume_monotone_and_cutting_resists(smoke_cut):
     r = smoke_cut
     eng = r.displacement > 2e-3
-    assert abs(r.force_side[eng].mean()) < 0.15 * r.force_cutting[eng].mean()
     assert r.force_cutting[eng].mean() > 0
     assert np.all(np.diff(r.cut_volume) >= 0)
+
+
+def test_mirrored_packing_flips_side_force(smoke_cut):
+    # At 2 mm particles and 2 mm depth a single run's side force is up to ~30 % of Fc (a few grains
+    # decide it), so CI checks the symmetry itself: mirroring the packing in y must flip the sign of
+    # the mean side force (a sign/chirality bug in the kernels would not). The magnitude check is
+    # the slow test below.
+    import demcut.cutting as C
+    from demcut.packing import Packing
+    orig = C.get_packing
+
+    def mirrored(spec):
+        p = orig(spec)
+        pos = p.pos.copy()
+        pos[:, 1] = spec.box[1] - pos[:, 1]
+        return Packing(pos, p.radius, p.box, p.porosity, spec)
+    C.get_packing = mirrored
+    try:
+        m = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=2e-3, travel=6e-3, record_every=500))
+    finally:
+        C.get_packing = orig
+    eng = smoke_cut.displacement > 2e-3
+    a, b = smoke_cut.force_side[eng].mean(), m.force_side[eng].mean()
+    assert a * b < 0
+    assert abs(a) < 0.4 * smoke_cut.force_cutting[eng].mean()
+
+
+@pytest.mark.slow
+def test_symmetric_cut_side_force_coarse():
+    # 1 mm particles, the full 20 mm: mean side force within 10 % of the mean cutting force
+    r = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=1e-3))
+    eng = r.displacement > 3e-3
+    assert abs(r.force_side[eng].mean()) < 0.10 * r.force_cutting[eng].mean()
 
 
 def test_same_seed_same_result():

@@ -1,0 +1,39 @@
+"""Calibration: strengths scale with bond strengths (what the fit relies on), and the smoke fit
+of layer b from Table 5 lands near Table 3 (slow: coarse fidelity hits 10 %)."""
+from dataclasses import replace
+
+import pytest
+
+from demcut import calibrate, table5_material
+from demcut.virtual_tests import brazilian_test
+
+
+def test_bts_scales_with_bond_strengths():
+    # BTS is homogeneous of degree 1 in (sigma_b, c_b) at fixed geometry: doubling both doubles
+    # it; 10 % for the discrete failure sequence of a ~400-particle disc
+    m = table5_material()
+    a = brazilian_test(m, 2e-3, "smoke", bts_guess=4e6, young_guess=3e9)
+    m2 = replace(m, bond_tensile_strength=2 * m.bond_tensile_strength, bond_cohesion=2 * m.bond_cohesion)
+    b = brazilian_test(m2, 2e-3, "smoke", bts_guess=8e6, young_guess=3e9)
+    assert abs(b.strength / a.strength / 2 - 1) < 0.10
+
+
+def test_smoke_calibration_layer_b():
+    c = calibrate(density=2750, young=3.10e9, poisson=0.22, ucs=21.35e6, bts=4.13e6, cohesion=4.70e6,
+                  friction_angle_deg=42.52, resolution=2e-3, fidelity="smoke", start=table5_material(2750))
+    assert c.wall_s < 60
+    assert len(c.iterations) >= 1
+    # smoke: 2 iterations on 2 mm particles, BTS within 20 % and E within 15 %
+    assert abs(c.achieved["bts"] / 4.13e6 - 1) < 0.20, c.iterations
+    assert abs(c.achieved["young"] / 3.10e9 - 1) < 0.15, c.iterations
+    from demcut import Material
+    import dataclasses
+    assert Material(**dataclasses.asdict(c.material)) == c.material
+
+
+@pytest.mark.slow
+def test_coarse_calibration_layer_b():
+    c = calibrate(density=2750, young=3.10e9, poisson=0.22, ucs=21.35e6, bts=4.13e6, cohesion=4.70e6,
+                  friction_angle_deg=42.52, resolution=1e-3, fidelity="coarse", start=table5_material(2750))
+    assert abs(c.achieved["ucs"] / 21.35e6 - 1) < 0.10, c.iterations
+    assert abs(c.achieved["bts"] / 4.13e6 - 1) < 0.10, c.iterations
