@@ -112,3 +112,13 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                        targets={"ucs": ucs, "bts": bts, "young": young, "poisson": poisson,
                                 "cohesion": cohesion, "friction_angle_deg": friction_angle_deg,
                                 "resolution": resolution, "fidelity": fidelity, "seed": seed})
+
+
+def material_from_micro_properties(micro, targets=None):
+    """Start Material from Table 5-style micro-properties (compare passes them in SI when the study
+    gives them, e.g. layer b): the effective modulus is used for both contacts and bonds."""
+    return Material(density=micro.get("density", 2740.0), contact_modulus=micro["effective_modulus"],
+                    bond_modulus=micro["effective_modulus"], stiffness_ratio=micro["stiffness_ratio"],
+                    friction=micro["friction_coefficient"],
+                    bond_friction_angle_deg=micro["bond_friction_angle_deg"],
+                    bond_cohesion=micro["bond_cohesion"], bond_tensile_strength=micro["bond_tensile_strength"])
