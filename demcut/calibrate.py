@@ -19,7 +19,7 @@ import numpy as np
 from .params import Material
 from .virtual_tests import ucs_test, brazilian_test
 
-ITERATIONS = {"smoke": 2, "coarse": 5, "paper": 5}
+ITERATIONS = {"smoke": 2, "coarse": 6, "paper": 5}
 Q_BOUNDS = (0.3, 12.0)           # c_b / sigma_b searched within this range
 TOLERANCE = 0.10                 # UCS and BTS within 10 % (issue 3 target at coarse fidelity)
 
@@ -65,6 +65,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
         b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
         rec = {"iteration": it, "contact_modulus": mat.contact_modulus, "bond_modulus": mat.bond_modulus,
+               "moment_contribution": mat.moment_contribution,
                "bond_tensile_strength": mat.bond_tensile_strength, "bond_cohesion": mat.bond_cohesion,
                "ucs": u.strength, "bts": b.strength, "young": u.young,
                "ucs_particles": u.n_particles, "bts_particles": b.n_particles,
@@ -88,17 +89,22 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
             p = its[-2]
             q0 = p["bond_cohesion"] / p["bond_tensile_strength"]
             r0 = p["ucs"] / p["bts"]
-            if abs(math.log(q / q0)) > 1e-3 and r0 > 0:
+            if abs(math.log(q / q0)) > 1e-3 and r0 > 0 and p["moment_contribution"] == mat.moment_contribution:
                 s = math.log(r / r0) / math.log(q / q0)
                 if 0.05 < s < 3:
                     slope = s
         q_new = q * math.exp(math.log(target_ratio / r) / slope)
+        beta = mat.moment_contribution
+        if q_new > Q_BOUNDS[1] and r < target_ratio:
+            # the cohesion alone cannot lift UCS/BTS further: lower the moment contribution (bonds
+            # that fail less by bending under compression raise UCS much more than BTS)
+            beta = max(0.05, 0.4 * beta)
         q_new = min(max(q_new, Q_BOUNDS[0]), Q_BOUNDS[1])
         # (3) strength level: BTS is governed mostly by sigma_b; keep the predicted BTS on target
         ratio_gain = (q_new / q) ** 0.0
         st = mat.bond_tensile_strength * bts / b.strength / ratio_gain
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
-                      bond_tensile_strength=st, bond_cohesion=st * q_new)
+                      bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta)
     err, mat_best, ach = best
     notes = []
     r_best = ach["ucs"] / ach["bts"]
