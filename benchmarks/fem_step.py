@@ -42,10 +42,10 @@ def loaded_sim(disc, elastic):
     for i in range(3):
         sim.prescribe(base, i)
     sim.anchor = base
-    # a strain field that puts about a third of the elements (the top of the block) past the damage
+    # a strain field that puts about 30 % of the elements (the top of the block) past the damage
     # onsets, as in a cut where damage is confined to the zone around the pick
     rng = np.random.default_rng(0)
-    weight = np.clip((x[:, 2] + 0.008) / 0.008, 0.0, 1.0)[:, None]
+    weight = np.clip((x[:, 2] + 0.0075) / 0.0075, 0.0, 1.0)[:, None] ** 2
     sim.u[:] = weight * 2.0e-3 * x * np.array([0.6, -0.6, -1.2]) + 1e-7 * rng.normal(size=x.shape)
     if not elastic:
         sim.set_pick(Pick(), (0.013, 0.013, 0.5e-3 - 1e-3), (0, 0, 1), (0, 0, -0.5))

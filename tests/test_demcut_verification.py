@@ -150,3 +150,22 @@ def test_modulus_scales_with_contact_modulus():
     m2 = replace(MAT, contact_modulus=2 * MAT.contact_modulus, bond_modulus=2 * MAT.bond_modulus)
     b = ucs_test(m2, 2e-3, "smoke", elastic=True, max_strain=1.5e-3)
     assert abs(b.young / a.young / 2 - 1) < 0.03
+
+
+@pytest.mark.slow
+def test_sneddon_cone_fine():
+    # 0.5 mm particles: contact radius ~4 particle radii at h = 2 mm; exponent 1.8-2.2, prefactor
+    # within 0.8-1.6 (Sneddon's 10-25 % for a 40 deg cone plus the clamped region's stiffening)
+    u = ucs_test(MAT, 0.5e-3, "smoke", elastic=True, max_strain=2e-3, ucs_guess=20e6, young_guess=3e9)
+    st = IndentationSetup(resolution=0.5e-3, max_depth=2e-3, model_region=(0.018, 0.02, 0.014),
+                          mass_scaling=100.0, record_every=200, grade_factor=3.0, grade_length=5e-3)
+    r = run_indentation(MAT, Pick(friction=0.0), st, elastic=True)
+    h, F = r.displacement, r.force_cutting
+    sel = h > 1.0e-3
+    expo = np.polyfit(np.log(h[sel]), np.log(F[sel]), 1)[0]
+    k = int(np.argmax(h))
+    sneddon = 2 / math.pi * u.young / (1 - u.poisson ** 2) * math.tan(math.radians(40)) * h[k] ** 2
+    print("exponent", expo, "F/Sneddon", F[k] / sneddon, "E", u.young, "nu", u.poisson, "n", r.n_bodies)
+    assert 1.8 < expo < 2.2, expo
+    assert 0.8 < F[k] / sneddon < 1.6, F[k] / sneddon
+    assert abs(r.info["energy"]["relative_error"]) < 0.02
