@@ -20,7 +20,7 @@ def main():
     if cal.exists() and "b" in json.loads(cal.read_text()):
         mat = Material(**json.loads(cal.read_text())["b"]["material"])
     out = {}
-    for region in [(0.020, 0.020, 0.016), (0.028, 0.028, 0.024), (0.040, 0.040, 0.032)]:
+    for region in [(0.020, 0.020, 0.016), (0.028, 0.028, 0.024), (0.040, 0.040, 0.032)]:  # same grains: cropped from one packing
         r = run_indentation(mat, Pick(), IndentationSetup(resolution=res, model_region=region))
         fmax, _, chipped = indentation_fmax(r.force_cutting)
         out["x".join(f"{v*1e3:.0f}" for v in region)] = {"fmax_kn": fmax / 1e3, "n": r.n_bodies,

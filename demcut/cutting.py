@@ -32,8 +32,8 @@ def _pick_top_radius(pick, height):
     return (pick.tip_radius + s * math.sin(al)) / math.cos(al)
 
 
-def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety):
-    pk = get_packing(spec)
+def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety, packing=None):
+    pk = packing if packing is not None else get_packing(spec)
     sim = Simulation(pk.pos, pk.radius, material.density * mass_scaling,
                      material_par(material, damping=damping, elastic=elastic))
     rng = np.random.default_rng(seed + 7919)
@@ -172,15 +172,26 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
     Rx, Ry, Rz = setup.model_region or DEFAULT_REGION
     Rx, Ry, Rz = min(Rx, SX), min(Ry, SY), min(Rz, SZ)
     e = setup.edge_distance
-    yc = 0.5 * Ry
+    # One packing (of the largest region) for every region that fits in it, cropped keeping the free
+    # face x = 0 and the top flat: a region-size study then changes only the boundary, not the grains.
+    pr = setup.pack_region or (Rx, Ry, Rz)
+    Px, Py, Pz = max(Rx, pr[0]), max(Ry, pr[1]), max(Rz, pr[2])
+    Px, Py, Pz = min(Px, SX), min(Py, SY), min(Pz, SZ)
+    pyc = 0.5 * Py
     zone = 2.0 * setup.max_depth + 2e-3
-    spec = PackingSpec(box=(Rx, Ry, Rz), mean_radius=0.5 * setup.resolution, seed=setup.seed,
-                       zone_lo=(0.0, yc - zone, Rz - zone), zone_hi=(e + zone, yc + zone, Rz),
+    spec = PackingSpec(box=(Px, Py, Pz), mean_radius=0.5 * setup.resolution, seed=setup.seed,
+                       zone_lo=(0.0, pyc - zone, Pz - zone), zone_hi=(e + zone, pyc + zone, Pz),
                        grade_factor=setup.grade_factor, grade_length=setup.grade_length)
+    pk = get_packing(spec)
+    keep = (pk.pos[:, 0] < Rx) & (np.abs(pk.pos[:, 1] - pyc) < 0.5 * Ry) & (pk.pos[:, 2] > Pz - Rz)
+    pos = pk.pos[keep] - np.array([0.0, pyc - 0.5 * Ry, Pz - Rz])
+    from .packing import Packing
+    crop = Packing(pos, pk.radius[keep], (Rx, Ry, Rz), pk.porosity, spec)
+    yc = 0.5 * Ry
     sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
-                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety)
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, packing=crop)
     x, r = sim.pos, sim.rad
-    base = (x[:, 2] - r) < 0.3 * r
+    base = (x[:, 2] - r) < 0.3 * r if Rz >= Pz else x[:, 2] - r < 0.5 * r.max()
     held = base.copy()
     if Rx < SX:
         held |= (x[:, 0] + r) > Rx - 0.3 * r

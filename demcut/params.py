@@ -49,6 +49,9 @@ class IndentationSetup:
     # (x, y, z) extent of the modelled region (x from the free face, pick centred in y, base at z = 0);
     # None = 28 x 28 x 24 mm, see the convergence run in demcut/README.md.
     model_region: tuple | None = None
+    # the packing is made for this (larger) region and cropped to model_region, so that regions of
+    # different size share their grains (None: pack the model region itself)
+    pack_region: tuple | None = (0.040, 0.040, 0.032)
     seed: int = 0
     local_damping: float = 0.7         # Cundall local damping (PFC3D default, the paper's code)
     grade_factor: float = 2.0          # particles grow to this multiple of the zone size away from it

@@ -26,7 +26,8 @@ def elastic_indent():
     # mass scaling 100 keeps the 0.5 m/s indentation quasi-static (v / c ~ 0.005) in few steps;
     # frictionless pick as in Sneddon's problem
     st = IndentationSetup(resolution=1e-3, max_depth=2e-3, model_region=(0.018, 0.02, 0.014),
-                          mass_scaling=100.0, record_every=100, grade_factor=2.0, grade_length=4e-3)
+                          mass_scaling=100.0, record_every=100, grade_factor=2.0, grade_length=4e-3,
+                          pack_region=None)
     return run_indentation(MAT, Pick(friction=0.0), st, elastic=True)
 
 
@@ -158,7 +159,8 @@ def test_sneddon_cone_fine():
     # within 0.8-1.6 (Sneddon's 10-25 % for a 40 deg cone plus the clamped region's stiffening)
     u = ucs_test(MAT, 0.5e-3, "smoke", elastic=True, max_strain=2e-3, ucs_guess=20e6, young_guess=3e9)
     st = IndentationSetup(resolution=0.5e-3, max_depth=2e-3, model_region=(0.018, 0.02, 0.014),
-                          mass_scaling=100.0, record_every=200, grade_factor=3.0, grade_length=5e-3)
+                          mass_scaling=100.0, record_every=200, grade_factor=3.0, grade_length=5e-3,
+                          pack_region=None)
     r = run_indentation(MAT, Pick(friction=0.0), st, elastic=True)
     h, F = r.displacement, r.force_cutting
     sel = h > 1.0e-3
