@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace, asdict
 import numpy as np
 
 from .params import Material
-from .virtual_tests import ucs_test, brazilian_test
+from .virtual_tests import ucs_test, brazilian_test, SPECIMEN_DIAMETERS
 
 ITERATIONS = {"smoke": 2, "coarse": 6, "paper": 5}
 Q_BOUNDS = (0.3, 12.0)           # c_b / sigma_b searched within this range
@@ -75,7 +75,9 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         if best is None or err < best[0]:
             best = (err, mat, {"ucs": u.strength, "bts": b.strength, "young": u.young})
         if progress is not None:
-            progress(it + 1, n_it, 0.0, u.strength, time.time() - t0)
+            # (no pick force in a calibration: the peak UCS platen load in N is reported instead)
+            progress(it + 1, n_it, 0.0, u.strength * (SPECIMEN_DIAMETERS[fidelity][0] * resolution) ** 2,
+                     time.time() - t0)
         if err < 0.03 and abs(u.young / young - 1) < 0.05:
             break
         # (1) moduli
