@@ -109,10 +109,12 @@ def build_parser():
     s.add_argument("--json", metavar="FILE", help="also write the table as JSON (a list of objects, one a layer)")
     s.set_defaults(func=_study_cmd)
 
-    def solver_args(q):
+    def solver_args(q, method=True):
         q.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
         q.add_argument("--layer", required=True, metavar="L", help="layer name, e.g. b")
-        q.add_argument("--method", required=True, choices=("dem", "fem"), help="dem: bonded particles; fem: damage + erosion")
+        if method:
+            q.add_argument("--method", required=True, choices=("dem", "fem"),
+                           help="dem: bonded particles; fem: damage + erosion")
         q.add_argument("--fidelity", default="smoke", choices=("smoke", "coarse", "paper"),
                        help="resolution level (default smoke: under a minute)")
         q.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -140,7 +142,7 @@ def build_parser():
                        description="Run the indentation and linear cutting tests with both methods on one layer and "
                                    "report each against the measured data (Table 3, Table 4, the paper's simulated cut, "
                                    "the field rate) and against the other method; writes DIR/reconcile.json.")
-    solver_args(k)
+    solver_args(k, method=False)
     k.add_argument("--methods", default="dem,fem", help="comma-separated methods (default dem,fem)")
     k.add_argument("--tests", default="indentation,linear_cut", help="comma-separated tests (default both)")
     k.set_defaults(func=_compare_cmd)
