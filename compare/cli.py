@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 
 from .errors import RockcutError
@@ -149,9 +150,22 @@ def build_parser():
     return p
 
 
+def _interrupt_on_signals():
+    """Make SIGTERM (and a SIGINT that a background shell set to 'ignore') stop a run the way Ctrl-C does,
+    so the solver writes its checkpoint and a partial result instead of dying mid-step."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+    try:
+        signal.signal(signal.SIGTERM, handler)
+        signal.signal(signal.SIGINT, handler)
+    except ValueError:
+        pass                  # not the main thread (e.g. called from a test harness)
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
+    _interrupt_on_signals()
     try:
         return args.func(args)
     except RockcutError as exc:

@@ -49,3 +49,17 @@ def test_help_says_what_each_command_does():
     for cmd in ("study", "calibrate", "run"):
         r = rockcut(cmd, "--help")
         assert r.returncode == 0 and "usage" in r.stdout
+
+
+def test_sigterm_stops_a_run_like_ctrl_c(tmp_path):
+    """A run sent SIGTERM exits through the KeyboardInterrupt path (one line, status 130), never a traceback."""
+    code = ("import os, signal, sys, time\n"
+            "from compare import cli\n"
+            "cli._interrupt_on_signals()\n"
+            "try:\n"
+            "    os.kill(os.getpid(), signal.SIGTERM)\n"
+            "    time.sleep(5)\n"
+            "except KeyboardInterrupt:\n"
+            "    sys.exit(130)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 130, r.stderr
