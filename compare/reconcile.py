@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from . import units
 from .classify import classify
 from .runner import _write_json, run_test
 from .stats import describe
