@@ -108,6 +108,20 @@ def _new_hist():
     return {k: [] for k in ["displacement", "fc", "fn", "fs", "vol", "ct", "cs"]}
 
 
+def _resume_or_baseline(sim, out_dir, resume, base, porosity, hist, meta):
+    """Continue from the checkpoint, or record the bulk volume already detached before the pick moves
+    (loose grains of the packing are not cut rock). Returns (history, meta, wall time already spent)."""
+    ck = _start(out_dir, resume)
+    if ck is not None:
+        state, hist, meta = ck
+        sim.load_state(state)
+        return hist, meta, meta.get("wall_s", 0.0)
+    bi, bj = sim.intact_bonds()
+    det, _ = detached_mask(sim.n, bi, bj, base)
+    meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - porosity))
+    return hist, meta, 0.0
+
+
 def _start(out_dir, resume):
     if resume and out_dir and (Path(out_dir) / "checkpoint.npz").exists():
         return checkpoint.load(Path(out_dir) / "checkpoint.npz")
@@ -132,16 +146,8 @@ def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume
     sim.set_pick([x0, yc, top - setup.depth_of_cut + pick.tip_radius], [0, 0, 1], pick.tip_angle_deg / 2,
                  pick.tip_radius, pick.friction, [setup.velocity, 0, 0])
     total = int(math.ceil(setup.travel / setup.velocity / sim.dt))
-    hist, meta, t_prev = _new_hist(), {"volume": 0.0, "vtk_done": 0, "x0": x0}, 0.0
-    ck = _start(out_dir, resume)
-    if ck is not None:
-        state, hist, meta = ck
-        sim.load_state(state)
-        t_prev = meta.get("wall_s", 0.0)
-    else:
-        bi, bj = sim.intact_bonds()
-        det, _ = detached_mask(sim.n, bi, bj, base)
-        meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - pk.porosity))
+    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "x0": x0}
+    hist, meta, t_prev = _resume_or_baseline(sim, out_dir, resume, base, pk.porosity, hist, meta)
     vtk_at = [setup.travel * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
 
     def disp():
@@ -207,16 +213,8 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
     c[2] -= gap            # first contact at displacement 0
     sim.set_pick(c, [0, 0, 1], pick.tip_angle_deg / 2, pick.tip_radius, pick.friction, [0, 0, -setup.velocity])
     total = int(math.ceil(setup.max_depth / setup.velocity / sim.dt))
-    hist, meta, t_prev = _new_hist(), {"volume": 0.0, "vtk_done": 0, "z0": float(c[2])}, 0.0
-    ck = _start(out_dir, resume)
-    if ck is not None:
-        state, hist, meta = ck
-        sim.load_state(state)
-        t_prev = meta.get("wall_s", 0.0)
-    else:
-        bi, bj = sim.intact_bonds()
-        det, _ = detached_mask(sim.n, bi, bj, base)
-        meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - pk.porosity))
+    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "z0": float(c[2])}
+    hist, meta, t_prev = _resume_or_baseline(sim, out_dir, resume, base, pk.porosity, hist, meta)
     vtk_at = [setup.max_depth * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
 
     def disp():
