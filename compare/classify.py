@@ -45,8 +45,7 @@ def classify(ucs_mpa, fmax_kn, se_kwh_m3=None):
     strict = _worst(levels.values())
     out = {"class": default, "class_strict": strict, "levels": levels, "disagree": default != strict}
     if out["disagree"]:
-        worse = [k for k, v in levels.items() if v == strict and k == "se_kwh_m3"]
+        # only SE can make the strict rule worse than the default one
         out["reason"] = (f"SE = {se_kwh_m3:.2f} kWh/m3 falls in the '{levels['se_kwh_m3']}' band, worse than the "
-                         f"'{default}' that strength and F-bar-max give (the paper's Table 6 ignores SE here)"
-                         if worse else "the criteria disagree")
+                         f"'{default}' that strength and F-bar-max give (the paper's Table 6 ignores SE here)")
     return out

@@ -25,14 +25,14 @@ class _Parser(argparse.ArgumentParser):
 
 def _study_cmd(args):
     from .case import load_study
-    from .runner import _write_json
+    from .runner import write_json
     from .study import format_table, paper_arithmetic, study_report
     study = load_study(args.study)
     rows = study_report(study)
     print(f"{study.name}: {len(rows)} layers, {len(study.specimens)} indentation specimens")
     print(format_table(rows, paper_arithmetic(study)))
     if args.json:
-        _write_json(args.json, rows)
+        write_json(args.json, rows)
         print(f"wrote {args.json}")
     return 0
 

@@ -56,9 +56,8 @@ def detect_cycles(force, drop_fraction=0.3, rise_fraction=0.5, min_peak_fraction
         if rising:
             if f[i] > f[ipeak]:
                 ipeak = i
-            elif (f[ipeak] >= floor and f[i] < (1.0 - drop_fraction) * f[ipeak]
-                  and f[ipeak] - f[i] > min_drop
-                  and np.all(f[i:i + persist] < min((1.0 - drop_fraction) * f[ipeak], f[ipeak] - min_drop))):
+            elif f[ipeak] >= floor and np.all(f[i:i + persist] < min((1.0 - drop_fraction) * f[ipeak],
+                                                                     f[ipeak] - min_drop)):
                 peaks.append(ipeak)
                 rising, itrough = False, i
         else:

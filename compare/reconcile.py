@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 
 from .classify import classify
-from .runner import _write_json, run_test
+from .runner import write_json, run_test
 from .stats import describe
 
 LINEAR_CUT_METRICS = ("fmax_kn", "fmean_kn", "fnormal_mean_kn", "fside_mean_kn", "volume_cm3", "se_kwh_m3", "icr_m3_h")
@@ -67,7 +67,7 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
             test: {k: _rel(a[test].get(k), b[test].get(k)) for k in ("fmax_kn", "fmean_kn", "volume_cm3", "se_kwh_m3")}
             for test in tests if test in a and test in b}
     out_dir.mkdir(parents=True, exist_ok=True)
-    _write_json(out_dir / "reconcile.json", report)
+    write_json(out_dir / "reconcile.json", report)
     log(format_reconciliation(report))
     return report
 

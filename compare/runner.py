@@ -77,7 +77,7 @@ def _calibration_key(study, layer, method, fidelity, seed, solver):
     return f"{study.folder.resolve().name}-{layer}-{method}-{fidelity}-s{seed}-{digest}.json"
 
 
-def _write_json(path, data):
+def write_json(path, data):
     """Write atomically: a half-written file never replaces a good one."""
     path = Path(path)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -138,10 +138,10 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
         "wall_s": time.monotonic() - t0,
     }
     if out_dir is not None:
-        _write_json(Path(out_dir) / "calibration.json", data)
+        write_json(Path(out_dir) / "calibration.json", data)
     cache = _cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
-    _write_json(cache / _calibration_key(study, layer, method, fidelity, seed, solver), data)
+    write_json(cache / _calibration_key(study, layer, method, fidelity, seed, solver), data)
     log(f"calibrated {method} to layer {layer} at {fidelity} fidelity in {data['wall_s']:.1f} s:")
     for k in target:
         log(f"  {k:<8} target {target[k]:8.2f}  achieved {achieved[k]:8.2f}  ({rel[k]:+.1%})")
@@ -224,7 +224,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     else:
         cal_data, material = cached
         if not (out_dir / "calibration.json").is_file():
-            _write_json(out_dir / "calibration.json", cal_data)
+            write_json(out_dir / "calibration.json", cal_data)
     pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed)
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
@@ -246,7 +246,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "targets", "within_tolerance")},
         "info": getattr(result, "info", {}),
     }
-    _write_json(out_dir / "result.json", summary)
+    write_json(out_dir / "result.json", summary)
     write_history(out_dir / "history.csv", result)
     state = "interrupted (partial result; --resume continues)" if result.interrupted else "done"
     log(f"{method} {test} on layer {layer} ({fidelity}): {state}: {summary['steps']} steps, "
