@@ -108,6 +108,7 @@ INDENTATION_FIELDS = {
     "max_depth_mm": Number(0.0, 100.0, low_open=True, unit="mm"),
     "velocity_m_s": Number(0.0, 100.0, low_open=True, unit="m/s"),
     "drop_fraction": Number(0.0, 1.0, low_open=True, high_open=True),
+    "min_chip_volume_mm3": Number(0.0, 1e6, low_open=True, unit="mm3"),
 }
 LINEAR_CUT_FIELDS = {
     "block_mm": Vector(3, Number(1.0, 1000.0, unit="mm")),

@@ -95,18 +95,32 @@ def fbar_max(force, drop_fraction=0.3):
     return float(f[cyc.peaks].mean()), cyc
 
 
-def indentation_fmax(force, drop_fraction=0.3):
-    """Largest force before the first major drop (first chip); the whole maximum if no chip separated.
+def indentation_fmax(force, drop_fraction=0.3, chip_volume=None, min_chip_volume=0.0):
+    """Largest force before the first chip; the whole maximum if no chip separated.
 
+    With `chip_volume` (the solver's detached-chip volume per sample) the first chip is the first sample
+    where it has grown by at least `min_chip_volume` (and by something), and F-max is the largest force up
+    to it: a force drop alone may be crushing under the tip, which a chip criterion must not read as a chip.
+    Without it, the first major force drop (detect_cycles) stands for the chip.
     Returns (fmax, index of the peak, chipped flag).
     """
     f = np.asarray(force, dtype=float)
+    if f.size == 0:
+        return math.nan, -1, False
+    if chip_volume is not None:
+        grown = np.asarray(chip_volume, dtype=float) - float(np.asarray(chip_volume, dtype=float)[0])
+        chip = np.nonzero((grown >= min_chip_volume) & (grown > 0.0))[0]
+        if chip.size:
+            i = int(np.argmax(f[:chip[0] + 1]))
+            return float(f[i]), i, True
+        i = int(np.argmax(f))
+        return float(f[i]), i, False
     cyc = detect_cycles(f, drop_fraction)
     if cyc.count:
         i = int(cyc.peaks[0])
         return float(f[i]), i, True
-    i = int(np.argmax(f)) if f.size else -1
-    return (float(f[i]) if f.size else math.nan), i, False
+    i = int(np.argmax(f))
+    return float(f[i]), i, False
 
 
 def summarize_linear_cut(history, steady_from, drop_fraction=0.3, energy_transfer_ratio=0.8,
@@ -142,26 +156,32 @@ def summarize_linear_cut(history, steady_from, drop_fraction=0.3, energy_transfe
     }
 
 
-def summarize_indentation(history, drop_fraction=0.3):
+def summarize_indentation(history, drop_fraction=0.3, min_chip_volume=0.0):
+    """The result.json metrics of an indentation test; the chip rule used is named in `chip_rule`."""
     d = np.asarray(history.displacement, dtype=float)
     fa = np.asarray(history.force_cutting, dtype=float)
-    fmax, i, chipped = indentation_fmax(fa, drop_fraction)
+    chips = getattr(history, "chip_volume", None)
+    fmax, i, chipped = indentation_fmax(fa, drop_fraction, chips, min_chip_volume)
     volume = float(np.asarray(history.cut_volume, dtype=float)[-1]) if d.size else 0.0
     depth = float(d[i]) if i >= 0 else math.nan
     work = float(np.trapezoid(fa, d)) if d.size > 1 else 0.0
     se = work / volume / units.KWH_M3 if volume > 0 else math.inf
-    return {
+    out = {
         "fmax_kn": fmax / units.KN,
         "fpeak_kn": float(fa.max()) / units.KN if fa.size else math.nan,
         "fmean_kn": mean_over(d, fa) / units.KN,
         "fnormal_mean_kn": mean_over(d, history.force_normal) / units.KN,
         "fside_mean_kn": mean_over(d, history.force_side) / units.KN,
         "chipped": bool(chipped),
+        "chip_rule": "chip volume" if chips is not None else "force drop",
         "depth_at_fmax_mm": depth / units.MM,
         "volume_cm3": volume / units.CM3,
         "se_kwh_m3": se,                # indentation: work / chip volume (no Eq. 5 travel)
         "icr_m3_h": math.nan,
     }
+    if chips is not None and d.size:
+        out["chip_volume_cm3"] = float(np.asarray(chips, dtype=float)[-1]) / units.CM3
+    return out
 
 
 def volume_linearity(displacement, volume, start=0.0):

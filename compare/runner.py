@@ -183,15 +183,22 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0):
     speed = velocity if velocity is not None else cfg["velocity_m_s"]
     res = cfg["resolution_mm"] * units.MM
     if test == "indentation":
+        extras = {}
+        if "min_chip_volume_mm3" in cfg and _has_field(solver.IndentationSetup, "min_chip_volume"):
+            extras["min_chip_volume"] = cfg["min_chip_volume_mm3"] * units.MM3
         setup = solver.IndentationSetup(specimen_size=tuple(x * units.MM for x in cfg["specimen_mm"]),
                                         edge_distance=cfg["edge_distance_mm"] * units.MM,
                                         max_depth=cfg["max_depth_mm"] * units.MM, velocity=speed,
-                                        resolution=res, seed=seed)
+                                        resolution=res, seed=seed, **extras)
     else:
         setup = solver.LinearCutSetup(block_size=tuple(x * units.MM for x in cfg["block_mm"]),
                                       depth_of_cut=cfg["depth_of_cut_mm"] * units.MM, velocity=speed,
                                       travel=cfg["travel_mm"] * units.MM, resolution=res, seed=seed)
     return pick, setup, cfg
+
+
+def _has_field(cls, name):
+    return name in {f.name for f in dataclasses.fields(cls)}
 
 
 def check_run_args(method, test, velocity, seed):
@@ -232,7 +239,8 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     printer.done()
     rh = study.setups["roadheader"]
     if test == "indentation":
-        metrics = summarize_indentation(result, cfg["drop_fraction"])
+        min_chip = cfg.get("min_chip_volume_mm3", 0.0) * units.MM3
+        metrics = summarize_indentation(result, cfg["drop_fraction"], min_chip)
     else:
         metrics = summarize_linear_cut(result, cfg["steady_from_mm"] * units.MM, cfg["drop_fraction"],
                                        rh["energy_transfer_ratio"], rh["cutting_power_kw"])
@@ -257,21 +265,23 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
 
 
 def write_history(path, result):
-    cols = ("displacement_mm", "fc_kn", "fn_kn", "fs_kn", "volume_cm3", "cracks_tensile", "cracks_shear")
-    data = np.column_stack([
-        np.asarray(result.displacement) / units.MM,
-        np.asarray(result.force_cutting) / units.KN,
-        np.asarray(result.force_normal) / units.KN,
-        np.asarray(result.force_side) / units.KN,
-        np.asarray(result.cut_volume) / units.CM3,
-        np.asarray(result.cracks_tensile),
-        np.asarray(result.cracks_shear),
-    ]) if len(result.displacement) else np.zeros((0, 7))
+    """history.csv: the contract's columns, and `chip_volume_cm3` last when the solver reports it."""
+    cols = ["displacement_mm", "fc_kn", "fn_kn", "fs_kn", "volume_cm3", "cracks_tensile", "cracks_shear"]
+    series = [np.asarray(result.displacement) / units.MM, np.asarray(result.force_cutting) / units.KN,
+              np.asarray(result.force_normal) / units.KN, np.asarray(result.force_side) / units.KN,
+              np.asarray(result.cut_volume) / units.CM3, np.asarray(result.cracks_tensile),
+              np.asarray(result.cracks_shear)]
+    chips = getattr(result, "chip_volume", None)
+    if chips is not None:
+        cols.append("chip_volume_cm3")
+        series.append(np.asarray(chips) / units.CM3)
+    data = np.column_stack(series) if len(result.displacement) else np.zeros((0, len(cols)))
     tmp = Path(str(path) + ".tmp")
     with open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for row in data:
-            w.writerow([f"{row[0]:.6g}", f"{row[1]:.6g}", f"{row[2]:.6g}", f"{row[3]:.6g}", f"{row[4]:.6g}",
-                        int(row[5]), int(row[6])])
+            cells = [f"{x:.6g}" for x in row]
+            cells[5], cells[6] = int(row[5]), int(row[6])
+            w.writerow(cells)
     os.replace(tmp, path)

@@ -22,7 +22,7 @@ from .setups import IndentationSetup, LinearCutSetup, Pick
 from .simulation import Simulation
 
 SAMPLE_TRAVEL = 0.01e-3     # pick travel per recorded sample
-SAMPLES_PER_CHUNK = 25      # samples per compiled call
+SAMPLES_PER_CHUNK = 10      # samples per compiled call: fragments (chips) are found between calls, every 0.1 mm
 
 
 @dataclasses.dataclass
@@ -32,6 +32,7 @@ class RunResult:
     force_normal: np.ndarray
     force_side: np.ndarray
     cut_volume: np.ndarray
+    chip_volume: np.ndarray      # the part of cut_volume in detached pieces of at least setup.min_chip_volume
     cracks_tensile: np.ndarray
     cracks_shear: np.ndarray
     n_bodies: int
@@ -79,7 +80,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
            stop_on_drop=None, n_bodies):
     """Chunk loop shared by both tests: progress, fragments, snapshots, Ctrl-C checkpoint, resume."""
     t0 = time.perf_counter()
-    hist = {k: [] for k in ("t", "travel", "fx", "fy", "fz", "eroded", "fragments", "ct", "cs")}
+    hist = {k: [] for k in ("t", "travel", "fx", "fy", "fz", "eroded", "fragments", "chips", "ct", "cs")}
     out_dir = Path(out_dir) if out_dir is not None else None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -89,7 +90,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
         if loaded is not None:
             st, h = loaded
             sim.load_state(st)
-            hist = {k: list(h[k]) for k in hist}
+            hist = {k: list(h[k]) if k in h else list(h["fragments"]) for k in hist}
             wall_before = float(h.get("wall", np.array(0.0)))
     dt = sim.stable_dt()
     sample_every = max(1, int(round(SAMPLE_TRAVEL / (speed * dt))))
@@ -102,6 +103,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
         while sim.acc[ex.ACC_TRAVEL] < total_travel:
             rows = sim.run_chunk(chunk, sample_every)
             frag = sim.detach_fragments()
+            chips = sim.chip_volume
             for r in rows:
                 hist["t"].append(r[ex.S_T])
                 hist["travel"].append(r[ex.S_TRAVEL])
@@ -110,6 +112,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
                 hist["fz"].append(r[ex.S_FPZ])
                 hist["eroded"].append(r[ex.S_ERODED_VOL])
                 hist["fragments"].append(frag)
+                hist["chips"].append(chips)
                 hist["ct"].append(r[ex.S_CRACK_T])
                 hist["cs"].append(r[ex.S_CRACK_S])
             travel = sim.acc[ex.ACC_TRAVEL]
@@ -142,7 +145,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
             "fragment_volume_m3": sim.fragment_volume, "stopped_by_drop": stopped_by_drop,
             "sample_travel_m": SAMPLE_TRAVEL, "n_nodes": sim.disc.n_nodes}
     res = RunResult(displacement=np.array(hist["travel"]), force_cutting=fc, force_normal=fn, force_side=fs,
-                    cut_volume=vol, cracks_tensile=np.array(hist["ct"], dtype=np.int64),
+                    cut_volume=vol, chip_volume=np.array(hist["chips"]), cracks_tensile=np.array(hist["ct"], dtype=np.int64),
                     cracks_shear=np.array(hist["cs"], dtype=np.int64), n_bodies=n_bodies, steps=sim.steps,
                     wall_s=wall, interrupted=interrupted, info=info)
     if out_dir is not None:
@@ -150,14 +153,18 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
     return res
 
 
-def _first_chip(drop_fraction, min_force):
-    """Stop once a chip has separated (a fragment exists) and the force has dropped from its peak."""
+def _first_chip(drop_fraction, extra_travel):
+    """Stop once a chip has separated and the force has dropped from its peak, or `extra_travel` after the
+    chip separated if the force keeps up (the chip is what the test is about; what follows is a new cycle)."""
     def stop(hist):
-        fz = np.array(hist["fz"])
-        if fz.size < 3 or hist["fragments"][-1] <= 0.0:
+        chips = np.array(hist["chips"])
+        if chips.size < 3 or chips[-1] <= 0.0:
             return False
-        peak = np.max(fz)
-        return peak > min_force and fz[-1] < (1.0 - drop_fraction) * peak
+        fz = np.array(hist["fz"])
+        travel = np.array(hist["travel"])
+        i_chip = int(np.argmax(chips > 0.0))
+        peak = np.max(fz[:i_chip + 1])
+        return fz[-1] < (1.0 - drop_fraction) * peak or travel[-1] >= travel[i_chip] + extra_travel
     return stop
 
 
@@ -173,6 +180,7 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=No
     sim.prescribe(base, 1)
     sim.prescribe(base, 2)
     sim.anchor = base
+    sim.min_chip_volume = setup.min_chip_volume
     centre = (setup.edge_distance, 0.0, pick.tip_radius)  # lowest pick point on the top face (z = 0)
     sim.set_pick(pick, centre, (0, 0, 1), (0, 0, -setup.velocity), setup.penalty_scale)
     sim.ramp_time = 0.05e-3 / setup.velocity  # reach full speed within the first 0.025 mm
@@ -180,7 +188,7 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=No
     def to_contract(fx, fy, fz):  # cutting = along the axis (resisting +), normal = towards x = 0
         return fz, -fx, fy
 
-    stop = _first_chip(setup.drop_fraction, 50.0) if (setup.stop_after_drop and not elastic) else None
+    stop = _first_chip(setup.drop_fraction, 0.25e-3) if (setup.stop_after_drop and not elastic) else None
     key = checkpoint.inputs_key("indentation", material, pick, setup, elastic)
     return _drive(sim, total_travel=setup.max_depth, speed=setup.velocity, to_contract=to_contract,
                   out_dir=out_dir, progress=progress, resume=resume, key=key, snapshots=setup.snapshots,
@@ -198,6 +206,7 @@ def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, out_dir=None,
     sim.prescribe(base, 1)
     sim.prescribe(base, 2)
     sim.anchor = base
+    sim.min_chip_volume = setup.min_chip_volume
     r_top = cone_radius_at(pick, setup.depth_of_cut)
     centre = (-r_top - setup.start_clearance, 0.0, -setup.depth_of_cut + pick.tip_radius)
     sim.set_pick(pick, centre, (0, 0, 1), (setup.velocity, 0, 0), setup.penalty_scale)

@@ -26,7 +26,8 @@ class IndentationSetup:
     growth: float = 1.3              # element-size ratio between neighbours outside the fine zone
     damping: float = 0.05            # Cundall local damping (quasi-static-ish single cycle)
     mass_scaling: float = 1.0        # density factor s (dt grows by sqrt(s)); KE fraction is reported
-    drop_fraction: float = 0.3       # first chip: force falls below (1 - this) x running peak
+    drop_fraction: float = 0.3       # after the first chip the run stops once the force falls below (1 - this) x peak
+    min_chip_volume: float = 10e-9   # a detached piece of at least this (10 mm3, about a 2.2 mm cube) is a chip; smaller ones are debris
     stop_after_drop: bool = True
     penalty_scale: float = 0.8       # contact stiffness per node = scale * m_node / dt^2
     snapshots: int = 4
@@ -49,3 +50,4 @@ class LinearCutSetup:
     mass_scaling: float = 1.0
     penalty_scale: float = 0.8
     snapshots: int = 4
+    min_chip_volume: float = 10e-9   # as for the indentation: pieces below this are debris, not chips

@@ -56,6 +56,8 @@ class Simulation:
         self.res = np.zeros((nn, 3))
         self.acc = np.zeros(ex.N_ACC)
         self.fragment_volume = 0.0
+        self.chip_volume = 0.0         # the part of fragment_volume in pieces of at least min_chip_volume
+        self.min_chip_volume = 0.0     # smaller detached pieces are debris (crushed grains), not chips
         self.steps = 0
 
     # --- set-up ------------------------------------------------------------------------------------
@@ -109,18 +111,24 @@ class Simulation:
         return self.buf
 
     def detach_fragments(self) -> float:
-        """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
+        """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed.
+
+        An element whose tensile damage has passed `crack_damage` is a crack (it keeps under a tenth of its
+        tensile stiffness): it holds nothing together, so a piece ringed by such elements is a fragment.
+        """
         if self.anchor.size == 0:
             return 0.0
         frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes,
-                               cracked=self.dmt >= self.material.critical_damage)
+                               cracked=self.dmt >= self.material.crack_damage)
         new = frag >= 0
         if new.any():
             base = self.fragment_id.max() + 1
             self.fragment_id[new] = frag[new] + base
             self.alive[new] = 0
             self.cause[new] = 4
-            self.fragment_volume += float(self.disc.vol[new].sum())
+            piece_volumes = np.bincount(frag[new], weights=self.disc.vol[new])
+            self.fragment_volume += float(piece_volumes.sum())
+            self.chip_volume += float(piece_volumes[piece_volumes >= self.min_chip_volume].sum())
             self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),
                                             minlength=self.disc.n_nodes)
         return self.fragment_volume
@@ -143,6 +151,7 @@ class Simulation:
     def state(self) -> dict:
         out = {k: getattr(self, k) for k in STATE_ARRAYS}
         out["fragment_volume"] = np.array(self.fragment_volume)
+        out["chip_volume"] = np.array(self.chip_volume)
         out["steps"] = np.array(self.steps)
         return out
 
@@ -150,4 +159,5 @@ class Simulation:
         for k in STATE_ARRAYS:
             getattr(self, k)[...] = st[k]
         self.fragment_volume = float(st["fragment_volume"])
+        self.chip_volume = float(st.get("chip_volume", self.fragment_volume))
         self.steps = int(st["steps"])

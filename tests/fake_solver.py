@@ -100,7 +100,7 @@ def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume
 
 
 def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
-    d = np.linspace(0.0, setup.max_depth, 200)
+    d = np.arange(0.0, setup.max_depth + 1e-12, 0.01e-3)  # 0.01 mm samples, like the solvers
     f = np.where(d < 2e-3, 1e6 * d, 100.0)
     z = np.zeros_like(d)
     return RunResult(d, f, z, z, np.where(d < 2e-3, 0.0, 1e-7), z.astype(int), z.astype(int), 99, 2000, 0.2)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from compare import units
+from compare import metrics
 from compare.metrics import mean_over, summarize_linear_cut, volume_linearity
 from compare.study import paper_arithmetic
 
@@ -60,3 +61,20 @@ def test_volume_linearity_detects_a_curve():
     d = np.linspace(0, 1, 50)
     assert volume_linearity(d, d ** 4) < 0.9
     assert math.isnan(volume_linearity(d, np.zeros_like(d)))
+
+
+def test_indentation_fmax_reads_a_chip_from_chip_volume_not_from_a_crushing_drop():
+    # a crushing drop at sample 40 (no chip), then the force climbs to 2 kN; the chip separates at sample
+    # 120, after which the force falls; a later higher peak belongs to the next cycle
+    f = np.concatenate([np.linspace(0, 500, 40), np.full(20, 150.0), np.linspace(150, 2000, 60),
+                        np.full(30, 600.0), np.linspace(600, 2600, 50)])
+    chips = np.where(np.arange(f.size) >= 121, 30e-9, 0.0)
+    fmax, i, chipped = metrics.indentation_fmax(f, 0.3, chips, 10e-9)
+    assert chipped and fmax == pytest.approx(2000.0) and i == 119
+    # debris below the chip size is not a chip: the whole maximum, and chipped is False
+    fmax, i, chipped = metrics.indentation_fmax(f, 0.3, np.where(np.arange(f.size) >= 121, 5e-9, 0.0), 10e-9)
+    assert not chipped and fmax == pytest.approx(2600.0)
+    # without a chip volume the first major force drop stands for the chip (the 500 N crushing drop is
+    # below the 15 %-of-maximum drop that counts)
+    fmax, i, chipped = metrics.indentation_fmax(f, 0.3)
+    assert chipped and fmax == pytest.approx(2000.0)

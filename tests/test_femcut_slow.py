@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import femcut
+from compare.metrics import indentation_fmax
 from femcut import IndentationSetup, Material, Pick
 from femcut.virtual_tests import VirtualTestSetup, brazilian_test
 
@@ -36,14 +37,19 @@ def test_bts_mesh_objectivity():
 
 
 def _fmax(res):
-    """Largest indentation force up to the first chip (the run stops there) or the maximum depth."""
-    return float(np.max(res.force_cutting))
+    """Indentation F-max by compare's chip rule: the largest force up to the first chip of at least the
+    set-up's min_chip_volume (the run stops shortly after it)."""
+    fmax, _, chipped = indentation_fmax(res.force_cutting, 0.3, res.chip_volume, IndentationSetup().min_chip_volume)
+    assert chipped, "no chip within the maximum depth"
+    return fmax
 
 
 @pytest.mark.slow
 def test_indentation_fmax_mesh_objectivity():
-    """Indentation fmax of layer b with 1.0 mm and 0.75 mm elements in the fine zone: within 10 %."""
-    f = [_fmax(femcut.run_indentation(rock("b"), Pick(), IndentationSetup(resolution=h))) for h in (1.0e-3, 0.75e-3)]
+    """Indentation F-max of layer b with 1.0 mm and 0.75 mm elements in the fine zone: within 10 % (the
+    issue's bound; Table 4's own scatter is CV 21-46 %). Both to the first chip, max depth 8 mm."""
+    f = [_fmax(femcut.run_indentation(rock("b"), Pick(), IndentationSetup(resolution=h, max_depth=8e-3)))
+         for h in (1.0e-3, 0.75e-3)]
     assert abs(f[1] / f[0] - 1) < 0.10, f
 
 
