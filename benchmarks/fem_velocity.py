@@ -34,7 +34,11 @@ def main():
         rows.append({"velocity_m_s": v, "wall_s": time.perf_counter() - t0, "n_elements": res.n_bodies,
                      "steps": res.steps, "kinetic_fraction": res.info["kinetic_fraction"],
                      **{k: m[k] for k in ("fmax_kn", "fpeak_kn", "fmean_kn", "fnormal_mean_kn", "volume_cm3",
-                                          "se_kwh_m3", "volume_r2")}})
+                                          "se_kwh_m3", "volume_r2")},
+                     "chip_volume_cm3": float(res.chip_volume[-1]) * 1e6 if len(res.chip_volume) else 0.0,
+                     "eroded_volume_cm3": res.info["eroded_volume_m3"] * 1e6,
+                     "cracks_tensile": int(res.cracks_tensile[-1]), "cracks_shear": int(res.cracks_shear[-1]),
+                     "energy": res.info["energy"]})
         print(json.dumps(rows[-1]), flush=True)
     out = Path(__file__).parent / "results" / "fem_velocity.json"
     out.parent.mkdir(exist_ok=True)
