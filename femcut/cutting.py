@@ -104,13 +104,14 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
             rows = sim.run_chunk(chunk, sample_every)
             frag = sim.detach_fragments()
             chips = sim.chip_volume
+            crushed = _crushed_volume(sim)
             for r in rows:
                 hist["t"].append(r[ex.S_T])
                 hist["travel"].append(r[ex.S_TRAVEL])
                 hist["fx"].append(r[ex.S_FPX])
                 hist["fy"].append(r[ex.S_FPY])
                 hist["fz"].append(r[ex.S_FPZ])
-                hist["eroded"].append(r[ex.S_ERODED_VOL])
+                hist["eroded"].append(r[ex.S_ERODED_VOL] + crushed)
                 hist["fragments"].append(frag)
                 hist["chips"].append(chips)
                 hist["ct"].append(r[ex.S_CRACK_T])
@@ -151,6 +152,14 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
     if out_dir is not None:
         write_history_csv(out_dir / "history.csv", res)
     return res
+
+
+def _crushed_volume(sim):
+    """Volume of the crushed elements that stay in place (crushed_keeps_pressure): cut rock all the same,
+    it has lost its strength; 0 in the default model, where such elements erode."""
+    if not sim.material.crushed_keeps_pressure:
+        return 0.0
+    return float(sim.disc.vol[(sim.alive == 1) & (sim.dmc >= sim.material.critical_damage)].sum())
 
 
 def _first_chip(drop_fraction, extra_travel):

@@ -21,8 +21,8 @@ import math
 
 from numba import njit
 
-from .material import (P_CRACK_D, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_ERODE_T, P_FC, P_FT, P_GC, P_GF, P_LAMBDA,
-                       P_MU)
+from .material import (P_CRACK_D, P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_ERODE_T, P_FC, P_FT, P_GC, P_GF,
+                       P_LAMBDA, P_MU)
 
 SQRT3 = math.sqrt(3.0)
 
@@ -75,6 +75,53 @@ def projector_times(s, lam_a, lam_b):
             a00 * s01 + s01 * b11 + s02 * s12,
             a00 * s02 + s01 * s12 + s02 * b22,
             s01 * s02 + a11 * s12 + s12 * b22)
+
+
+@njit(inline="always", cache=True)
+def residual_deviator_weight(dc, a, i1, j2):
+    """Share of the compressive deviator a crushed element keeps: (1 - d_c), or more if friction allows.
+
+    Shear damage takes the cohesion, not the friction: the deviator may keep up to the Drucker-Prager cone
+    without cohesion, sqrt(J2) <= a |I1| (a of the intact rock's friction angle)."""
+    if j2 <= 0.0:
+        return 1.0
+    return max(1.0 - dc, min(1.0, a * abs(i1) / math.sqrt(j2)))
+
+
+@njit(inline="always", cache=True)
+def crushed_stress(s00, s11, s22, s01, s02, s12, wt, dc, a, have_eig, l1, l2, l3, p, dev2):
+    """wt s_+ + pm I + w dev(s_-), pm the mean of s_-: crushed rock keeps its pressure and frictional shear.
+
+    p and dev2 are the mean stress and |dev s|^2 of s; l1 >= l2 >= l3 its eigenvalues if have_eig."""
+    r = math.sqrt(2.0 / 3.0 * dev2)
+    if p - r >= 0.0:     # all eigenvalues >= 0: no compression, crushed rock carries no tension
+        return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12)
+    if not (p + r <= 0.0):
+        if not have_eig:
+            l1, l2, l3 = sym_eigvals(s00, s11, s22, s01, s02, s12)
+        if l3 >= 0.0:
+            return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12)
+    if p + r <= 0.0 or l1 <= 0.0:     # all <= 0: s_- = s
+        w = residual_deviator_weight(dc, a, 3.0 * p, 0.5 * dev2)
+        return (p + w * (s00 - p), p + w * (s11 - p), p + w * (s22 - p), w * s01, w * s02, w * s12)
+    s = (s00, s11, s22, s01, s02, s12)
+    # mixed signs: s_+ from one projector, as in update_stress; s_- = s - s_+
+    if l2 <= 0.0:
+        q = projector_times(s, l2, l3)
+        f = l1 / ((l1 - l2) * (l1 - l3))          # s_+ = f q
+        pos = (f * q[0], f * q[1], f * q[2], f * q[3], f * q[4], f * q[5])
+        pm = (l2 + l3) / 3.0
+    else:
+        q = projector_times(s, l1, l2)
+        f = l3 / ((l3 - l1) * (l3 - l2))          # s_- = f q
+        pos = (s00 - f * q[0], s11 - f * q[1], s22 - f * q[2], s01 - f * q[3], s02 - f * q[4], s12 - f * q[5])
+        pm = l3 / 3.0
+    m00, m11, m22 = s00 - pos[0] - pm, s11 - pos[1] - pm, s22 - pos[2] - pm     # dev(s_-)
+    m01, m02, m12 = s01 - pos[3], s02 - pos[4], s12 - pos[5]
+    j2 = 0.5 * (m00 * m00 + m11 * m11 + m22 * m22) + m01 * m01 + m02 * m02 + m12 * m12
+    w = residual_deviator_weight(dc, a, 3.0 * pm, j2)
+    return (wt * pos[0] + pm + w * m00, wt * pos[1] + pm + w * m11, wt * pos[2] + pm + w * m22,
+            wt * pos[3] + w * m01, wt * pos[4] + w * m02, wt * pos[5] + w * m12)
 
 
 @njit(inline="always", cache=True)
@@ -134,10 +181,14 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
         crack[e] |= 2
     cause = 0
     dcrit = prm[P_DCRIT]
-    if dc[e] >= dcrit:
+    crushed_pressure = prm[P_CRUSH_P] != 0.0
+    if dc[e] >= dcrit and not crushed_pressure:
         cause = 2
     elif dt[e] >= dcrit and prm[P_ERODE_T] != 0.0:
         cause = 1
+    if crushed_pressure and dc[e] > 0.0:
+        return crushed_stress(s00, s11, s22, s01, s02, s12, 1.0 - max(dt[e], dc[e]), dc[e], a, have_eig, l1, l2,
+                              l3, p, dev2), cause
     wt, wc = 1.0 - dt[e], 1.0 - dc[e]
     if wt == wc:
         return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12), cause

@@ -47,6 +47,12 @@ class Material:
     # is pressing on. Default: tensile damage never erodes; cracked elements leave the connectivity
     # (fragments are what the cracks cut off) and erode at the strain limit once they gape.
     erode_on_tensile_damage: bool = False
+    # Crushed rock under a pick is comminuted but confined: it still carries pressure, not shear or
+    # tension. Off (the default) the shear damage d_c scales the whole compressive stress s_- and an
+    # element erodes at d_c = d_crit, so the crushed core pushes on nothing. On, d_c removes only the
+    # deviatoric part of s_-, d_c also removes the tensile part, and a crushed element stays until it
+    # reaches the strain limit or inverts: the core keeps pressing on the rock around it.
+    crushed_keeps_pressure: bool = False
 
     @classmethod
     def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,
@@ -100,9 +106,10 @@ class Material:
         out[P_CRACK_D] = self.crack_damage
         out[P_ELASTIC] = 1.0 if elastic else 0.0
         out[P_ERODE_T] = 1.0 if self.erode_on_tensile_damage else 0.0
+        out[P_CRUSH_P] = 1.0 if self.crushed_keeps_pressure else 0.0
         return out
 
 
 (P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC,
- P_ERODE_T) = range(13)
-N_PARAMS = 13
+ P_ERODE_T, P_CRUSH_P) = range(14)
+N_PARAMS = 14
