@@ -90,7 +90,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
         if loaded is not None:
             st, h = loaded
             sim.load_state(st)
-            hist = {k: list(h[k]) if k in h else list(h["fragments"]) for k in hist}
+            hist = {k: list(h[k]) for k in hist}
             wall_before = float(h.get("wall", np.array(0.0)))
     dt = sim.stable_dt()
     sample_every = max(1, int(round(SAMPLE_TRAVEL / (speed * dt))))
@@ -146,8 +146,8 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
             "fragment_volume_m3": sim.fragment_volume, "stopped_by_drop": stopped_by_drop,
             "sample_travel_m": SAMPLE_TRAVEL, "n_nodes": sim.disc.n_nodes}
     res = RunResult(displacement=np.array(hist["travel"]), force_cutting=fc, force_normal=fn, force_side=fs,
-                    cut_volume=vol, chip_volume=np.array(hist["chips"]), cracks_tensile=np.array(hist["ct"], dtype=np.int64),
-                    cracks_shear=np.array(hist["cs"], dtype=np.int64), n_bodies=n_bodies, steps=sim.steps,
+                    cut_volume=vol, chip_volume=np.array(hist["chips"]),
+                    cracks_tensile=np.array(hist["ct"], dtype=np.int64), cracks_shear=np.array(hist["cs"], dtype=np.int64), n_bodies=n_bodies, steps=sim.steps,
                     wall_s=wall, interrupted=interrupted, info=info)
     if out_dir is not None:
         write_history_csv(out_dir / "history.csv", res)

@@ -159,5 +159,5 @@ class Simulation:
         for k in STATE_ARRAYS:
             getattr(self, k)[...] = st[k]
         self.fragment_volume = float(st["fragment_volume"])
-        self.chip_volume = float(st.get("chip_volume", self.fragment_volume))
+        self.chip_volume = float(st["chip_volume"])
         self.steps = int(st["steps"])
