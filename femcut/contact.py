@@ -56,8 +56,9 @@ def candidate_nodes(x_ref, u, node_live, pk, margin):
 def apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, force, out):
     """Penalty normal force kpen * penetration, Coulomb friction capped at the sticking force.
 
-    Adds the force on the rock to `force` (a residual: positive pushes the node); returns the force on
-    the pick in out[0:3] and the friction dissipation of this step in out[3]. The tangential force is
+    Writes the force on the rock at candidate j to force[j] (a residual: positive pushes the node; zero
+    where there is no contact; `integrate` adds it to the node's residual); returns the force on the pick
+    in out[0:3] and the friction dissipation of this step in out[3]. The tangential force is
     min(mu Fn, m |v_t| / dt): the smaller of sliding friction and the force that stops the relative
     tangential motion in one step (stable in explicit time stepping, no stick state to carry).
     """
@@ -68,6 +69,9 @@ def apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, force, out):
     out[3] = 0.0
     for j in range(cand.shape[0]):
         i = cand[j]
+        force[j, 0] = 0.0
+        force[j, 1] = 0.0
+        force[j, 2] = 0.0
         if node_live[i] == 0:
             continue
         d, n0, n1, n2 = cone_distance(x_ref[i, 0] + u[i, 0], x_ref[i, 1] + u[i, 1], x_ref[i, 2] + u[i, 2], pk)
@@ -86,9 +90,9 @@ def apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, force, out):
                 f1 -= ftm * t1 / vt
                 f2 -= ftm * t2 / vt
                 out[3] += ftm * vt * dt
-        force[i, 0] += f0
-        force[i, 1] += f1
-        force[i, 2] += f2
+        force[j, 0] = f0
+        force[j, 1] = f1
+        force[j, 2] = f2
         out[0] -= f0
         out[1] -= f1
         out[2] -= f2

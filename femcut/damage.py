@@ -142,6 +142,13 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
     if wt == wc:
         return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12), cause
     if not have_eig:
+        # The eigenvalues lie in p -+ sqrt(2/3) |dev s|: if that interval does not straddle 0 the split is
+        # trivial and no eigenvalue is needed (a crushed element under the pick is all-compressive).
+        r = math.sqrt(2.0 / 3.0 * dev2)
+        if p - r >= 0.0:
+            return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12), cause
+        if p + r <= 0.0:
+            return (wc * s00, wc * s11, wc * s22, wc * s01, wc * s02, wc * s12), cause
         l1, l2, l3 = sym_eigvals(s00, s11, s22, s01, s02, s12)
     s = (s00, s11, s22, s01, s02, s12)
     if l3 >= 0.0:

@@ -1,10 +1,16 @@
 """Explicit central differences over many steps in one compiled call.
 
 Per step: (1) element loop in parallel: strain, damage update, erosion test, element nodal forces added
-into one nodal array per thread (no shared writes); (2) node loop in parallel: sum of those arrays into
-the residual; (3) pick contact on the pre-selected candidate nodes; (4) node loop: local damping,
-v_{n+1/2} = v_{n-1/2} + dt a_n, prescribed velocities, u_{n+1} = u_n + dt v_{n+1/2}. u is updated only
-after every force of step n has been computed from u_n (the update-order trap of DESIGN.md section 5).
+into one nodal array per thread (no shared writes); (2) erosion bookkeeping (serial, only over the index
+range of the elements that died); (3) pick contact on the pre-selected candidate nodes, into a small array
+of its own; (4) node loop in parallel: the sum of the per-thread arrays and the contact force is the
+residual, then local damping, v_{n+1/2} = v_{n-1/2} + dt a_n, prescribed velocities,
+u_{n+1} = u_n + dt v_{n+1/2}. u is updated only after every force of step n has been computed from u_n
+(the update-order trap of DESIGN.md section 5). Two parallel launches per step.
+
+Speed (see README, Speed): the kernels are compiled with fastmath={"contract"} only, which lets LLVM fuse
+a * b + c into one FMA (a round-off change, more accurate if anything; no reassociation, no NaN/Inf
+assumptions). Without it numba emits no FMA at all and the element loop is about 1.4x slower.
 
 Accumulators `acc` (float64, in/out): see the ACC_* indices.
 Samples (one row per `sample_every` steps, means over the sample): see the S_* indices.
@@ -18,7 +24,7 @@ from numba import njit, prange
 
 from .contact import apply_contact
 from .damage import strain_limit_exceeded, update_stress
-from .material import P_ELASTIC, P_STRAIN_LIMIT
+from .material import P_DP_A, P_E, P_ELASTIC, P_LAMBDA, P_MU, P_STRAIN_LIMIT
 
 (ACC_T, ACC_ERODED_VOL, ACC_CRACK_T, ACC_CRACK_S, ACC_N_ERODED, ACC_W_PICK, ACC_W_BC, ACC_D_DAMP, ACC_D_FRIC,
  ACC_TRAVEL) = range(10)
@@ -27,94 +33,164 @@ N_ACC = 10
 N_S = 11
 
 
-@njit(inline="always", cache=True)
-def one_element(e, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
+FM = {"contract"}  # FMA contraction only (see the module docstring)
+# |H|_F^2 below this: no strain limit (|eps| <= |H| < 0.25) and no inversion (|H|_2 < 1 keeps det(I + H) > 0)
+SAFE_H2 = 0.0625
+SQRT3 = math.sqrt(3.0)
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
     """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e.
 
-    Returns (new tensile cracks, new shear cracks, eroded 0/1)."""
-    h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0
-    for a in range(4):
-        n = conn[e, a]
-        g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
-        u0, u1, u2 = u[n, 0], u[n, 1], u[n, 2]
-        h00 += u0 * g0
-        h01 += u0 * g1
-        h02 += u0 * g2
-        h10 += u1 * g0
-        h11 += u1 * g1
-        h12 += u1 * g2
-        h20 += u2 * g0
-        h21 += u2 * g1
-        h22 += u2 * g2
-    eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-    c0 = crack[e]
-    s, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
-    c1 = crack[e]
-    nt = (c1 & 1) - (c0 & 1)
-    ns = ((c1 & 2) - (c0 & 2)) // 2
-    if why == 0 and prm[P_ELASTIC] == 0.0:  # not elastic: inversion and the strain limit erode too
-        jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
-               + h02 * (h10 * h21 - (1 + h11) * h20))
-        if jac <= 0.0 or strain_limit_exceeded(eps, prm[P_STRAIN_LIMIT]):
-            why = 3
-    if why != 0:
-        alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
-        cause[e] = why
-        return nt, ns, 1
+    Returns (new tensile cracks, new shear cracks, eroded 0/1).
+
+    Fast path: an undamaged element whose stress bounds stay below both damage histories and whose
+    displacement gradient is far from the strain limit and from inversion has the elastic stress; the
+    damage update (eigenvalues, softening, stress split) runs only where something can change, with the
+    same bounds `update_stress` uses (compared squared, without square roots)."""
+    i0, i1, i2, i3 = kconn[e, 0], kconn[e, 1], kconn[e, 2], kconn[e, 3]
+    ux, uy, uz = u[i0, 0], u[i0, 1], u[i0, 2]
+    a0, a1, a2 = u[i1, 0] - ux, u[i1, 1] - uy, u[i1, 2] - uz
+    b0, b1, b2 = u[i2, 0] - ux, u[i2, 1] - uy, u[i2, 2] - uz
+    c0, c1, c2 = u[i3, 0] - ux, u[i3, 1] - uy, u[i3, 2] - uz
+    g10, g11, g12 = kgrad[e, 0], kgrad[e, 1], kgrad[e, 2]
+    g20, g21, g22 = kgrad[e, 3], kgrad[e, 4], kgrad[e, 5]
+    g30, g31, g32 = kgrad[e, 6], kgrad[e, 7], kgrad[e, 8]
+    h00 = a0 * g10 + b0 * g20 + c0 * g30
+    h01 = a0 * g11 + b0 * g21 + c0 * g31
+    h02 = a0 * g12 + b0 * g22 + c0 * g32
+    h10 = a1 * g10 + b1 * g20 + c1 * g30
+    h11 = a1 * g11 + b1 * g21 + c1 * g31
+    h12 = a1 * g12 + b1 * g22 + c1 * g32
+    h20 = a2 * g10 + b2 * g20 + c2 * g30
+    h21 = a2 * g11 + b2 * g21 + c2 * g31
+    h22 = a2 * g12 + b2 * g22 + c2 * g32
+    lam, mu = prm[P_LAMBDA], prm[P_MU]
+    tr = h00 + h11 + h22
+    s00 = lam * tr + 2.0 * mu * h00
+    s11 = lam * tr + 2.0 * mu * h11
+    s22 = lam * tr + 2.0 * mu * h22
+    s01 = mu * (h01 + h10)
+    s02 = mu * (h02 + h20)
+    s12 = mu * (h12 + h21)
+    nt = 0
+    ns = 0
+    if prm[P_ELASTIC] == 0.0:
+        young = prm[P_E]
+        hf2 = (h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12
+               + h20 * h20 + h21 * h21 + h22 * h22)
+        slow = hf2 >= SAFE_H2 or dmt[e] != 0.0 or dmc[e] != 0.0
+        if not slow:
+            # s_1 <= p + sqrt(2/3) |dev s| and m(s_-) <= |s| / (1 - sqrt(3) a): see update_stress
+            p = tr * (lam + 2.0 * mu / 3.0)
+            d00, d11, d22 = s00 - p, s11 - p, s22 - p
+            sh2 = s01 * s01 + s02 * s02 + s12 * s12
+            dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
+            norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
+            tt = kt[e] * young - p
+            tc = kc[e] * young * (1.0 - SQRT3 * prm[P_DP_A])
+            slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
+        if slow:
+            eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+            cr0 = crack[e]
+            st, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+            cr1 = crack[e]
+            nt = (cr1 & 1) - (cr0 & 1)
+            ns = ((cr1 & 2) - (cr0 & 2)) // 2
+            if why == 0 and hf2 >= SAFE_H2:  # inversion and the strain limit erode too
+                jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
+                       + h02 * (h10 * h21 - (1 + h11) * h20))
+                if jac <= 0.0 or strain_limit_exceeded(eps, prm[P_STRAIN_LIMIT]):
+                    why = 3
+            if why != 0:
+                alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
+                cause[e] = why
+                return nt, ns, 1
+            s00 = st[0]
+            s11 = st[1]
+            s22 = st[2]
+            s01 = st[3]
+            s02 = st[4]
+            s12 = st[5]
     w = vol[e]
-    for a in range(4):
-        g0, g1, g2 = grad[e, a, 0], grad[e, a, 1], grad[e, a, 2]
-        n = conn[e, a]
-        res[n, 0] -= w * (s[0] * g0 + s[3] * g1 + s[4] * g2)
-        res[n, 1] -= w * (s[3] * g0 + s[1] * g1 + s[5] * g2)
-        res[n, 2] -= w * (s[4] * g0 + s[5] * g1 + s[2] * g2)
+    q00, q11, q22, q01, q02, q12 = w * s00, w * s11, w * s22, w * s01, w * s02, w * s12
+    f10 = q00 * g10 + q01 * g11 + q02 * g12
+    f11 = q01 * g10 + q11 * g11 + q12 * g12
+    f12 = q02 * g10 + q12 * g11 + q22 * g12
+    f20 = q00 * g20 + q01 * g21 + q02 * g22
+    f21 = q01 * g20 + q11 * g21 + q12 * g22
+    f22 = q02 * g20 + q12 * g21 + q22 * g22
+    f30 = q00 * g30 + q01 * g31 + q02 * g32
+    f31 = q01 * g30 + q11 * g31 + q12 * g32
+    f32 = q02 * g30 + q12 * g31 + q22 * g32
+    res[i1, 0] -= f10
+    res[i1, 1] -= f11
+    res[i1, 2] -= f12
+    res[i2, 0] -= f20
+    res[i2, 1] -= f21
+    res[i2, 2] -= f22
+    res[i3, 0] -= f30
+    res[i3, 1] -= f31
+    res[i3, 2] -= f32
+    res[i0, 0] += f10 + f20 + f30  # f_0 = -(f_1 + f_2 + f_3): grad N_0 = -(grad N_1 + grad N_2 + grad N_3)
+    res[i0, 1] += f11 + f21 + f31
+    res[i0, 2] += f12 + f22 + f32
     return nt, ns, 0
 
 
-@njit(parallel=True, cache=True)
-def element_forces(u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf):
+@njit(parallel=True, cache=True, fastmath=FM)
+def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf, elo, nlo, nhi):
     """Minus the nodal forces of the live elements, summed per node into buf (T, Nn, 3).
 
-    The elements are split into T contiguous blocks, one per thread, each adding into its own copy of
-    the nodal array (no write conflicts, no per-element force array to write and read back); the T copies
-    are summed afterwards (`reduce_residual`). Returns counters of what changed in this step.
-    """
-    ne = conn.shape[0]
+    Thread block b runs elements elo[b]:elo[b+1] and adds into its own copy buf[b] of the nodal array
+    (no write conflicts, no per-element force array to write and read back). The block touches only nodes
+    nlo[b]:nhi[b] (the mesh is renumbered for it), so only that range is cleared here and summed in
+    `integrate`. The blocks are balanced by estimated cost in `Simulation` (damaged elements cost more).
+    Returns counters of what changed in this step and the index range of the elements that died."""
     n_blocks = buf.shape[0]
     new_t = 0
     new_s = 0
     n_erode = 0
     vol_erode = 0.0
+    e_min = kconn.shape[0]
+    e_max = -1
     for b in prange(n_blocks):
         res = buf[b]
-        res[:, :] = 0.0
-        for e in range(b * ne // n_blocks, (b + 1) * ne // n_blocks):
+        for n in range(nlo[b], nhi[b]):
+            res[n, 0] = 0.0
+            res[n, 1] = 0.0
+            res[n, 2] = 0.0
+        for e in range(elo[b], elo[b + 1]):
             if alive[e] == 1:
-                nt, ns, er = one_element(e, u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack,
-                                         res)
+                nt, ns, er = one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
+                                         crack, res)
                 new_t += nt
                 new_s += ns
                 if er:
                     n_erode += 1
                     vol_erode += vol[e]
-    return new_t, new_s, n_erode, vol_erode
+                    e_min = min(e_min, e)
+                    e_max = max(e_max, e)
+    return new_t, new_s, n_erode, vol_erode, e_min, e_max
 
 
-@njit(parallel=True, cache=True)
-def reduce_residual(buf, res):
-    """res = sum of the per-thread copies (res = -f_int)."""
-    nn = res.shape[0]
-    for n in prange(nn):
-        for i in range(3):
-            r = 0.0
-            for b in range(buf.shape[0]):
-                r += buf[b, n, i]
-            res[n, i] = r
+@njit(cache=True)
+def summed_force(buf, nlo, nhi, n, i):
+    """Sum of the thread copies that cover node n (a separate function: numba's parfor pass fails on a
+    nested accumulation loop inside the prange body)."""
+    r = 0.0
+    for b in range(buf.shape[0]):
+        if nlo[b] <= n < nhi[b]:
+            r += buf[b, n, i]
+    return r
 
 
-@njit(parallel=True, cache=True)
-def integrate(u, v, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
-    """Damped velocity and displacement update; returns (boundary work, damping dissipation) of the step."""
+@njit(parallel=True, cache=True, fastmath=FM)
+def integrate(u, v, buf, nlo, nhi, cforce, cslot, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
+    """res = sum of the per-thread force copies + contact; damped velocity and displacement update.
+
+    Returns (boundary work, damping dissipation) of the step."""
     nn = u.shape[0]
     w_bc = 0.0
     d_damp = 0.0
@@ -123,9 +199,16 @@ def integrate(u, v, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
             v[n, 0] = 0.0
             v[n, 1] = 0.0
             v[n, 2] = 0.0
+            res[n, 0] = 0.0
+            res[n, 1] = 0.0
+            res[n, 2] = 0.0
             continue
+        j = cslot[n]
         for i in range(3):
-            r = res[n, i]
+            r = summed_force(buf, nlo, nhi, n, i)
+            if j >= 0:
+                r += cforce[j, i]
+            res[n, i] = r
             if presc[n, i] != 0:
                 vn = vpresc[n, i] * ramp
                 w_bc -= r * vn * dt  # the support applies -r to keep the prescribed motion
@@ -146,11 +229,12 @@ def integrate(u, v, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
 
 
 @njit(cache=True)
-def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, conn, grad, vol, band, prm,
+def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, kconn, kgrad, vol, band, prm,
             kt, kc, dmt, dmc, alive, cause, crack, node_live,
-            presc, vpresc, group, damping, pk, pick_v, cand, kpen, buf, res, samples, acc):
+            presc, vpresc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, res, samples, acc):
     """Run n_steps steps; returns the number of sample rows written."""
     cout = np.zeros(4)
+    cforce = np.zeros((max(1, cand.shape[0]), 3))
     n_rows = 0
     sum_f = np.zeros(3)
     sum_r = np.zeros(3)
@@ -158,32 +242,32 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, c
     for step in range(n_steps):
         t = acc[ACC_T]
         ramp = 1.0 if ramp_time <= 0.0 else min(1.0, t / ramp_time)
-        nt, ns, ner, ver = element_forces(u, conn, grad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
-                                crack, buf)
+        nt, ns, ner, ver, e_min, e_max = element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
+                                                        cause, crack, buf, elo, nlo, nhi)
         acc[ACC_CRACK_T] += nt
         acc[ACC_CRACK_S] += ns
         if ner > 0:
             acc[ACC_N_ERODED] += ner
             acc[ACC_ERODED_VOL] += ver
-            for e in range(conn.shape[0]):
+            for e in range(e_min, e_max + 1):
                 if alive[e] == -1:
                     alive[e] = 0
                     for a in range(4):
-                        node_live[conn[e, a]] -= 1
-        reduce_residual(buf, res)
+                        node_live[kconn[e, a]] -= 1
         for i in range(3):
             pk[9 + i] = pick_v[i] * ramp
         if cand.shape[0] > 0:
-            apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, res, cout)
+            apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, cforce, cout)
             acc[ACC_D_FRIC] += cout[3]
             acc[ACC_W_PICK] -= (cout[0] * pk[9] + cout[1] * pk[10] + cout[2] * pk[11]) * dt
             for i in range(3):
                 sum_f[i] += cout[i]
+        w_bc, d_damp = integrate(u, v, buf, nlo, nhi, cforce, cslot, res, inv_mass, node_live, presc, vpresc,
+                                 ramp, damping, dt)
         for j in range(group.shape[0]):
             g = group[j]
             for i in range(3):
                 sum_r[i] -= res[g, i]
-        w_bc, d_damp = integrate(u, v, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt)
         acc[ACC_W_BC] += w_bc
         acc[ACC_D_DAMP] += d_damp
         speed = math.sqrt(pk[9] ** 2 + pk[10] ** 2 + pk[11] ** 2)

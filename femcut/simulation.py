@@ -52,6 +52,9 @@ class Simulation:
         self.pick_on = False
         self.kpen = np.zeros(nn)
         self.cand = np.zeros(0, np.int64)
+        self.cslot = np.full(nn, -1, np.int32)  # node -> its row in the chunk's candidate list, or -1
+        self._emin = disc.kconn.min(axis=1)
+        self._emax = disc.kconn.max(axis=1)
         self.buf = np.zeros((max(1, numba.get_num_threads()), nn, 3))
         self.res = np.zeros((nn, 3))
         self.acc = np.zeros(ex.N_ACC)
@@ -90,14 +93,18 @@ class Simulation:
         dt = self.stable_dt()
         if self.pick_on:
             reach = np.linalg.norm(self.pick_v) * dt * n_steps + 2.0 * self.disc.band.min() + 1e-4
+            self.cslot[self.cand] = -1
             self.cand = candidate_nodes(self.x_ref, self.u, self.node_live, self.pk, reach)
+            self.cslot[self.cand] = np.arange(self.cand.size, dtype=np.int32)
         samples = np.zeros((n_steps // sample_every + 1, ex.N_S))
         d = self.disc
+        buf = self._buffers()
+        elo, nlo, nhi = self._blocks(buf.shape[0])
         rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
-                          self.inv_mass, d.conn, d.grad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
+                          self.inv_mass, d.kconn, d.kgrad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
                           self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc, self.vpresc,
-                          self.group, self.damping, self.pk, self.pick_v, self.cand, self.kpen, self._buffers(),
-                          self.res, samples, self.acc)
+                          self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot, self.kpen, buf,
+                          elo, nlo, nhi, self.res, samples, self.acc)
         self.steps += n_steps
         self.dt = dt
         return samples[:rows]
@@ -107,6 +114,32 @@ class Simulation:
         if self.buf.shape[0] != t:
             self.buf = np.zeros((t, self.disc.n_nodes, 3))
         return self.buf
+
+    # A damaged (or loading) element takes the eigenvalue path: several times the cost of an elastic one.
+    # Weights for splitting the elements between threads; only the balance depends on them, not the result.
+    BLOCK_WEIGHT_DAMAGED = 5.0
+    BLOCK_WEIGHT_DEAD = 0.05
+
+    def _blocks(self, n_blocks):
+        """Element ranges elo[b]:elo[b+1] of about equal estimated cost, and the node range nlo[b]:nhi[b]
+        that each touches (re-balanced every chunk as damage spreads)."""
+        ne, nn = self.disc.n_elements, self.disc.n_nodes
+        if n_blocks == 1:
+            return np.array([0, ne], np.int64), np.array([0], np.int64), np.array([nn], np.int64)
+        live = self.alive == 1
+        w = np.where(live, 1.0, self.BLOCK_WEIGHT_DEAD)
+        if not self.elastic:
+            w += self.BLOCK_WEIGHT_DAMAGED * (live & ((self.dmt > 0.0) | (self.dmc > 0.0)))
+        cum = np.cumsum(w)
+        cuts = np.searchsorted(cum, cum[-1] * np.arange(1, n_blocks) / n_blocks)
+        elo = np.concatenate([[0], cuts, [ne]]).astype(np.int64)
+        nlo = np.zeros(n_blocks, np.int64)
+        nhi = np.zeros(n_blocks, np.int64)
+        for b in range(n_blocks):
+            if elo[b + 1] > elo[b]:
+                nlo[b] = self._emin[elo[b]:elo[b + 1]].min()
+                nhi[b] = self._emax[elo[b]:elo[b + 1]].max() + 1
+        return elo, nlo, nhi
 
     def detach_fragments(self) -> float:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
