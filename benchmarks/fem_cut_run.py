@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -24,8 +25,12 @@ def main():
     ap.add_argument("--travel", type=float, default=20.0, help="mm")
     ap.add_argument("--velocity", type=float, default=1.0, help="m/s")
     ap.add_argument("--test", default="linear_cut", choices=("linear_cut", "indentation"))
+    ap.add_argument("--mass-scaling", type=float, default=1.0, help="density factor s (dt grows by sqrt(s))")
+    ap.add_argument("--block", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                    help="linear cut block size in mm (default: the setup's 40 x 40 x 20)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
+    load0 = os.getloadavg()
     cal = json.loads(Path(args.calibration).read_text())
     material = femcut.Material(**cal["material"])
     t0 = time.perf_counter()
@@ -35,18 +40,21 @@ def main():
             print(f"step {step}/{total} travel {disp * 1e3:.2f} mm F {force / 1e3:.3f} kN {elapsed:.0f} s", flush=True)
 
     if args.test == "linear_cut":
+        extra = {"block_size": tuple(b * 1e-3 for b in args.block)} if args.block else {}
         setup = femcut.LinearCutSetup(resolution=args.resolution * 1e-3, travel=args.travel * 1e-3,
-                                      velocity=args.velocity)
+                                      velocity=args.velocity, mass_scaling=args.mass_scaling, **extra)
         res = femcut.run_linear_cut(material, femcut.Pick(), setup, out_dir=args.out, progress=progress)
         metrics = summarize_linear_cut(res, steady_from=4e-3)
     else:
-        setup = femcut.IndentationSetup(resolution=args.resolution * 1e-3, velocity=args.velocity)
+        setup = femcut.IndentationSetup(resolution=args.resolution * 1e-3, velocity=args.velocity,
+                                        mass_scaling=args.mass_scaling)
         res = femcut.run_indentation(material, femcut.Pick(), setup, out_dir=args.out, progress=progress)
         metrics = summarize_indentation(res)
     out = {"test": args.test, "resolution_mm": args.resolution, "n_elements": res.n_bodies, "steps": res.steps,
            "wall_s": time.perf_counter() - t0, "interrupted": res.interrupted, **metrics,
            "cracks_tensile": int(res.cracks_tensile[-1]), "cracks_shear": int(res.cracks_shear[-1]),
-           "info": res.info}
+           "mass_scaling": args.mass_scaling, "block_mm": args.block, "kinetic_fraction": res.info.get("kinetic_fraction"),
+           "load_start": load0, "load_end": os.getloadavg(), "info": res.info}
     Path(args.out, "summary.json").write_text(json.dumps(out, indent=2, default=float))
     print(json.dumps({k: v for k, v in out.items() if k != "info"}, default=float))
 

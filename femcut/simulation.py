@@ -173,13 +173,24 @@ class Simulation:
                 "kinetic": ke, "stored": stored, "penalty": pen, "damping": float(self.acc[ex.ACC_D_DAMP]),
                 "friction": float(self.acc[ex.ACC_D_FRIC])}
 
+    def _numbering(self) -> np.ndarray:
+        """Fingerprint of the node and element numbering: the state arrays only mean something with it
+        (a checkpoint from before the renumbering in `discretise` would load silently scrambled)."""
+        c = self.disc.kconn.astype(np.int64)
+        w = np.arange(1, c.shape[0] + 1, dtype=np.int64)
+        return np.array([c.shape[0], int(np.sum(c[:, 0] * w % 1000003)), int(np.sum(c[:, 3] * (w % 997)))])
+
     def state(self) -> dict:
         out = {k: getattr(self, k) for k in STATE_ARRAYS}
         out["fragment_volume"] = np.array(self.fragment_volume)
         out["steps"] = np.array(self.steps)
+        out["numbering"] = self._numbering()
         return out
 
     def load_state(self, st: dict):
+        if "numbering" not in st or not np.array_equal(np.asarray(st["numbering"]), self._numbering()):
+            raise ValueError("the saved state was written for another node/element numbering of this mesh "
+                             "(an older femcut); start the run again without resume")
         for k in STATE_ARRAYS:
             getattr(self, k)[...] = st[k]
         self.fragment_volume = float(st["fragment_volume"])
