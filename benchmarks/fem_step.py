@@ -118,7 +118,7 @@ def chunk_time(sim, steps=STEPS):
 def elastic_force_time(sim):
     d = sim.disc
     buf = sim._buffers()
-    elo, nlo, nhi = sim._blocks(buf.shape[0])
+    elo, nlo, nhi, _, _ = sim._blocks(buf.shape[0])
     t = time.perf_counter()
     for _ in range(STEPS):
         ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, sim.kt, sim.kc, sim.dmt, sim.dmc,
@@ -130,7 +130,7 @@ def pieces(sim):
     """Seconds per step of each phase of the full step, called one by one (a profile, not the step)."""
     d = sim.disc
     buf = sim._buffers()
-    elo, nlo, nhi = sim._blocks(buf.shape[0])
+    elo, nlo, nhi, bfirst, bend = sim._blocks(buf.shape[0])
     dt = sim.stable_dt()
     cforce = np.zeros((max(1, sim.cand.size), 3))
     cout = np.zeros(4)
@@ -153,7 +153,7 @@ def pieces(sim):
     out["buffer_clear"] = best(lambda: [buf[b, nlo[b]:nhi[b]].fill(0.0) for b in range(buf.shape[0])])
     out["contact"] = best(lambda: apply_contact(sim.cand, sim.x_ref, u, v, sim.mass, node_live, sim.kpen, sim.pk,
                                                 dt, cforce, cout)) if sim.cand.size else 0.0
-    out["sum_and_integrate"] = best(lambda: ex.integrate(u, v, buf, nlo, nhi, cforce, sim.cslot, sim.res,
+    out["sum_and_integrate"] = best(lambda: ex.integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, sim.cslot, sim.res,
                                                          sim.inv_mass, node_live, sim.presc, sim.vpresc, 1.0,
                                                          0.02, 1e-12))
     # erosion bookkeeping is a scan of the index range of the elements that died in the step; the worst

@@ -37,6 +37,7 @@ FM = {"contract"}  # FMA contraction only (see the module docstring)
 # |H|_F^2 below this: no strain limit (|eps| <= |H| < 0.25) and no inversion (|H|_2 < 1 keeps det(I + H) > 0)
 SAFE_H2 = 0.0625
 SQRT3 = math.sqrt(3.0)
+NODE_CHUNK = 2048  # nodes per chunk of the integration loop (chunks are scheduled dynamically)
 
 
 @njit(inline="always", cache=True, fastmath=FM)
@@ -155,7 +156,7 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     vol_erode = 0.0
     e_min = kconn.shape[0]
     e_max = -1
-    for b in prange(n_blocks):
+    for b in prange(n_blocks):  # handed out one at a time: Simulation.run_chunk sets the chunk size to 1
         res = buf[b]
         for n in range(nlo[b], nhi[b]):
             res[n, 0] = 0.0
@@ -176,62 +177,65 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
 
 
 @njit(cache=True)
-def summed_force(buf, nlo, nhi, n, i):
-    """Sum of the thread copies that cover node n (a separate function: numba's parfor pass fails on a
+def summed_force(buf, nlo, nhi, bfirst, bend, n, i):
+    """Sum of the block copies that cover node n (a separate function: numba's parfor pass fails on a
     nested accumulation loop inside the prange body)."""
     r = 0.0
-    for b in range(buf.shape[0]):
+    for b in range(bfirst[n], bend[n]):
         if nlo[b] <= n < nhi[b]:
             r += buf[b, n, i]
     return r
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
-def integrate(u, v, buf, nlo, nhi, cforce, cslot, res, inv_mass, node_live, presc, vpresc, ramp, damping, dt):
-    """res = sum of the per-thread force copies + contact; damped velocity and displacement update.
+def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, node_live, presc, vpresc, ramp,
+              damping, dt):
+    """res = sum of the per-block force copies + contact; damped velocity and displacement update.
 
     Returns (boundary work, damping dissipation) of the step."""
     nn = u.shape[0]
     w_bc = 0.0
     d_damp = 0.0
-    for n in prange(nn):
-        if node_live[n] == 0:
-            v[n, 0] = 0.0
-            v[n, 1] = 0.0
-            v[n, 2] = 0.0
-            res[n, 0] = 0.0
-            res[n, 1] = 0.0
-            res[n, 2] = 0.0
-            continue
-        j = cslot[n]
-        for i in range(3):
-            r = summed_force(buf, nlo, nhi, n, i)
-            if j >= 0:
-                r += cforce[j, i]
-            res[n, i] = r
-            if presc[n, i] != 0:
-                vn = vpresc[n, i] * ramp
-                w_bc -= r * vn * dt  # the support applies -r to keep the prescribed motion
-                v[n, i] = vn
-            else:
-                vo = v[n, i]
-                fd = damping * abs(r)
-                if vo > 0.0:
-                    r -= fd
-                elif vo < 0.0:
-                    r += fd
-                vn = vo + dt * r * inv_mass[n]
-                if vo != 0.0:
-                    d_damp += fd * abs(vn) * dt
-                v[n, i] = vn
-            u[n, i] += dt * v[n, i]
+    for c in prange((nn + NODE_CHUNK - 1) // NODE_CHUNK):  # chunks of nodes, handed out dynamically
+        for n in range(c * NODE_CHUNK, min(nn, (c + 1) * NODE_CHUNK)):
+            if node_live[n] == 0:
+                v[n, 0] = 0.0
+                v[n, 1] = 0.0
+                v[n, 2] = 0.0
+                res[n, 0] = 0.0
+                res[n, 1] = 0.0
+                res[n, 2] = 0.0
+                continue
+            j = cslot[n]
+            for i in range(3):
+                r = summed_force(buf, nlo, nhi, bfirst, bend, n, i)
+                if j >= 0:
+                    r += cforce[j, i]
+                res[n, i] = r
+                if presc[n, i] != 0:
+                    vn = vpresc[n, i] * ramp
+                    w_bc -= r * vn * dt  # the support applies -r to keep the prescribed motion
+                    v[n, i] = vn
+                else:
+                    vo = v[n, i]
+                    fd = damping * abs(r)
+                    if vo > 0.0:
+                        r -= fd
+                    elif vo < 0.0:
+                        r += fd
+                    vn = vo + dt * r * inv_mass[n]
+                    if vo != 0.0:
+                        d_damp += fd * abs(vn) * dt
+                    v[n, i] = vn
+                u[n, i] += dt * v[n, i]
     return w_bc, d_damp
 
 
 @njit(cache=True)
 def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, kconn, kgrad, vol, band, prm,
             kt, kc, dmt, dmc, alive, cause, crack, node_live,
-            presc, vpresc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, res, samples, acc):
+            presc, vpresc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, bfirst, bend, res,
+            samples, acc):
     """Run n_steps steps; returns the number of sample rows written."""
     cout = np.zeros(4)
     cforce = np.zeros((max(1, cand.shape[0]), 3))
@@ -262,8 +266,8 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
             acc[ACC_W_PICK] -= (cout[0] * pk[9] + cout[1] * pk[10] + cout[2] * pk[11]) * dt
             for i in range(3):
                 sum_f[i] += cout[i]
-        w_bc, d_damp = integrate(u, v, buf, nlo, nhi, cforce, cslot, res, inv_mass, node_live, presc, vpresc,
-                                 ramp, damping, dt)
+        w_bc, d_damp = integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, node_live, presc,
+                                 vpresc, ramp, damping, dt)
         for j in range(group.shape[0]):
             g = group[j]
             for i in range(3):

@@ -99,33 +99,44 @@ class Simulation:
         samples = np.zeros((n_steps // sample_every + 1, ex.N_S))
         d = self.disc
         buf = self._buffers()
-        elo, nlo, nhi = self._blocks(buf.shape[0])
-        rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
-                          self.inv_mass, d.kconn, d.kgrad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
-                          self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc, self.vpresc,
-                          self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot, self.kpen, buf,
-                          elo, nlo, nhi, self.res, samples, self.acc)
+        elo, nlo, nhi, bfirst, bend = self._blocks(buf.shape[0])
+        # chunk size 1: the parallel loops (element blocks, node chunks) are handed out one item at a time
+        # (set here, not in the kernels: numba cannot cache a function that calls set_parallel_chunksize)
+        with numba.parallel_chunksize(1):
+            rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
+                              self.inv_mass, d.kconn, d.kgrad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
+                              self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc,
+                              self.vpresc, self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
+                              self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc)
         self.steps += n_steps
         self.dt = dt
         return samples[:rows]
 
+    # Elements are split into this many blocks per thread, handed out dynamically (chunk size 1): on a
+    # machine shared with other jobs a descheduled thread then holds up only its current block, not half
+    # of the step (with one block per thread, two threads ran 5x slower than one under a load of 15).
+    BLOCKS_PER_THREAD = 8
+
     def _buffers(self):
         t = max(1, numba.get_num_threads())
-        if self.buf.shape[0] != t:
-            self.buf = np.zeros((t, self.disc.n_nodes, 3))
+        n = 1 if t == 1 else t * self.BLOCKS_PER_THREAD
+        if self.buf.shape[0] != n:
+            self.buf = np.zeros((n, self.disc.n_nodes, 3))
         return self.buf
 
     # A damaged (or loading) element takes the eigenvalue path: several times the cost of an elastic one.
-    # Weights for splitting the elements between threads; only the balance depends on them, not the result.
+    # Weights for splitting the elements into blocks; only the balance depends on them, not the result.
     BLOCK_WEIGHT_DAMAGED = 5.0
     BLOCK_WEIGHT_DEAD = 0.05
 
     def _blocks(self, n_blocks):
-        """Element ranges elo[b]:elo[b+1] of about equal estimated cost, and the node range nlo[b]:nhi[b]
-        that each touches (re-balanced every chunk as damage spreads)."""
+        """Element ranges elo[b]:elo[b+1] of about equal estimated cost, the node range nlo[b]:nhi[b] that
+        each touches, and per node the blocks bfirst[n]:bend[n] that may cover it (re-balanced every chunk
+        as damage spreads). Elements are sorted by lowest node (`discretise`), so nlo is nondecreasing."""
         ne, nn = self.disc.n_elements, self.disc.n_nodes
         if n_blocks == 1:
-            return np.array([0, ne], np.int64), np.array([0], np.int64), np.array([nn], np.int64)
+            return (np.array([0, ne], np.int64), np.array([0], np.int64), np.array([nn], np.int64),
+                    np.zeros(nn, np.int32), np.ones(nn, np.int32))
         live = self.alive == 1
         w = np.where(live, 1.0, self.BLOCK_WEIGHT_DEAD)
         if not self.elastic:
@@ -139,7 +150,11 @@ class Simulation:
             if elo[b + 1] > elo[b]:
                 nlo[b] = self._emin[elo[b]:elo[b + 1]].min()
                 nhi[b] = self._emax[elo[b]:elo[b + 1]].max() + 1
-        return elo, nlo, nhi
+        nodes = np.arange(nn)
+        # blocks b with nlo[b] <= n are b < bend; blocks with nhi[b] > n are among b >= bfirst (running max)
+        bend = np.searchsorted(np.maximum.accumulate(nlo), nodes, side="right").astype(np.int32)
+        bfirst = np.searchsorted(np.maximum.accumulate(nhi), nodes, side="right").astype(np.int32)
+        return elo, nlo, nhi, bfirst, bend
 
     def detach_fragments(self) -> float:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed."""
