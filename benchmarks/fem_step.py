@@ -15,7 +15,9 @@ alone, the like-for-like comparison with the CSR product K u (which does no time
   elements damaged. No cut looks like this; kept as a worst case.
 
 Timings on a shared machine are noisy: each quantity is timed in several interleaved rounds and the best
-round is kept (contention only ever slows a round down). The load average is recorded.
+round is kept (contention only ever slows a round down). The load average is recorded. At 1 thread the
+process CPU time is recorded too ("cpu_rates"): it is what the same work costs on an idle core, give or
+take the cache contention of the other jobs (at 2 threads it would count the threads' waiting as well).
 
 Writes benchmarks/results/fem_step.json: {"threads": {"1": {"elastic": P, "full": P, "csr": P, ...}, ...},
 "n_elements": N}, P in element-steps per second.   Run: .venv/bin/python benchmarks/fem_step.py
@@ -110,20 +112,21 @@ def cut_sim(disc, elastic):
 
 
 def chunk_time(sim, steps=STEPS):
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     sim.run_chunk(steps, steps)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
 def elastic_force_time(sim):
     d = sim.disc
     buf = sim._buffers()
     elo, nlo, nhi, _, _ = sim._blocks(buf.shape[0])
-    t = time.perf_counter()
-    for _ in range(STEPS):
-        ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, sim.kt, sim.kc, sim.dmt, sim.dmc,
-                          sim.alive, sim.cause, sim.crack, buf, elo, nlo, nhi)
-    return time.perf_counter() - t
+    t, c = time.perf_counter(), time.process_time()
+    with numba.parallel_chunksize(1):
+        for _ in range(STEPS):
+            ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, sim.kt, sim.kc, sim.dmt, sim.dmc,
+                              sim.alive, sim.cause, sim.crack, buf, elo, nlo, nhi)
+    return time.perf_counter() - t, time.process_time() - c
 
 
 def pieces(sim):
@@ -181,10 +184,10 @@ def csr_setup(disc):
 
 
 def csr_time(k, u):
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     for _ in range(STEPS):
         k @ u
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
 def damaged_fraction(sim):
@@ -205,19 +208,26 @@ def main():
         frac = {key: damaged_fraction(s) for key, s in sims.items()}
         eroded = float(np.mean(sims["full"].alive != 1))
         best = {key: math.inf for key in ("elastic", "elastic_forces", "full", "uniform", "csr")}
+        best_cpu = dict(best)
+
+        def keep(key, tc):
+            best[key] = min(best[key], tc[0])
+            best_cpu[key] = min(best_cpu[key], tc[1])
+
         for _ in range(ROUNDS):  # interleaved rounds, best of each
             for key, s in sims.items():
-                best[key] = min(best[key], chunk_time(s))
-            best["elastic_forces"] = min(best["elastic_forces"], elastic_force_time(sims["elastic"]))
-            best["csr"] = min(best["csr"], csr_time(k, uk))
+                keep(key, chunk_time(s))
+            keep("elastic_forces", elastic_force_time(sims["elastic"]))
+            keep("csr", csr_time(k, uk))
         rate = {key: ne * STEPS / t for key, t in best.items()}
+        cpu_rate = {key: ne * STEPS / t for key, t in best_cpu.items()} if n == 1 else None
         prof = pieces(sims["full"])
         rec = {**rate, "damaged_fraction": frac["full"], "eroded_fraction": eroded,
                "damaged_fraction_uniform": frac["uniform"], "full_over_elastic_cost": rate["elastic"] / rate["full"],
                "elastic_over_csr_cost": rate["csr"] / rate["elastic"],
                "elastic_forces_over_csr_cost": rate["csr"] / rate["elastic_forces"],
                "uniform_over_elastic_cost": rate["elastic"] / rate["uniform"], "pieces_s_per_step": prof,
-               "load": os.getloadavg()}
+               "cpu_rates": cpu_rate, "load": os.getloadavg()}
         out["threads"][str(n)] = rec
         m = 1e6
         print(f"{n} thread(s): elastic step {rate['elastic'] / m:.1f} M el-steps/s (forces only "
@@ -227,6 +237,11 @@ def main():
               f"{rec['elastic_over_csr_cost']:.2f}x, forces-only/csr {rec['elastic_forces_over_csr_cost']:.2f}x "
               f"(goal <= 1.5); uniform state ({frac['uniform']:.0%} damaged) {rate['uniform'] / m:.1f} M/s = "
               f"{rec['uniform_over_elastic_cost']:.2f}x elastic")
+        if cpu_rate:
+            print(f"    by CPU time: elastic {cpu_rate['elastic'] / m:.1f} (forces only {cpu_rate['elastic_forces'] / m:.1f}),"
+                  f" full {cpu_rate['full'] / m:.1f}, csr {cpu_rate['csr'] / m:.1f}; full/elastic "
+                  f"{cpu_rate['elastic'] / cpu_rate['full']:.2f}x, elastic/csr {cpu_rate['csr'] / cpu_rate['elastic']:.2f}x, "
+                  f"forces-only/csr {cpu_rate['csr'] / cpu_rate['elastic_forces']:.2f}x")
         print("    pieces [ms/step]: " + ", ".join(f"{key} {v * 1e3:.3f}" for key, v in prof.items()
                                                   if key != "n_candidates")
               + f" ({prof['n_candidates']} contact candidates); load {rec['load'][0]:.2f}")

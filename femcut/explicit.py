@@ -194,6 +194,7 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
 
     Returns (boundary work, damping dissipation) of the step."""
     nn = u.shape[0]
+    single = buf.shape[0] == 1  # one block: its buffer is the sum (saves about a quarter of this loop)
     w_bc = 0.0
     d_damp = 0.0
     for c in prange((nn + NODE_CHUNK - 1) // NODE_CHUNK):  # chunks of nodes, handed out dynamically
@@ -207,8 +208,9 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
                 res[n, 2] = 0.0
                 continue
             j = cslot[n]
+            im = inv_mass[n]
             for i in range(3):
-                r = summed_force(buf, nlo, nhi, bfirst, bend, n, i)
+                r = buf[0, n, i] if single else summed_force(buf, nlo, nhi, bfirst, bend, n, i)
                 if j >= 0:
                     r += cforce[j, i]
                 res[n, i] = r
@@ -223,7 +225,7 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
                         r -= fd
                     elif vo < 0.0:
                         r += fd
-                    vn = vo + dt * r * inv_mass[n]
+                    vn = vo + dt * r * im
                     if vo != 0.0:
                         d_damp += fd * abs(vn) * dt
                     v[n, i] = vn
