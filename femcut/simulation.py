@@ -52,6 +52,9 @@ class Simulation:
         self.pick_on = False
         self.kpen = np.zeros(nn)
         self.cand = np.zeros(0, np.int64)
+        self.cslot = np.full(nn, -1, np.int32)  # node -> its row in the chunk's candidate list, or -1
+        self._emin = disc.kconn.min(axis=1)
+        self._emax = disc.kconn.max(axis=1)
         self.buf = np.zeros((max(1, numba.get_num_threads()), nn, 3))
         self.res = np.zeros((nn, 3))
         self.acc = np.zeros(ex.N_ACC)
@@ -92,23 +95,68 @@ class Simulation:
         dt = self.stable_dt()
         if self.pick_on:
             reach = np.linalg.norm(self.pick_v) * dt * n_steps + 2.0 * self.disc.band.min() + 1e-4
+            self.cslot[self.cand] = -1
             self.cand = candidate_nodes(self.x_ref, self.u, self.node_live, self.pk, reach)
+            self.cslot[self.cand] = np.arange(self.cand.size, dtype=np.int32)
         samples = np.zeros((n_steps // sample_every + 1, ex.N_S))
         d = self.disc
-        rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
-                          self.inv_mass, d.conn, d.grad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
-                          self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc, self.vpresc,
-                          self.group, self.damping, self.pk, self.pick_v, self.cand, self.kpen, self._buffers(),
-                          self.res, samples, self.acc)
+        buf = self._buffers()
+        elo, nlo, nhi, bfirst, bend = self._blocks(buf.shape[0])
+        # chunk size 1: the parallel loops (element blocks, node chunks) are handed out one item at a time
+        # (set here, not in the kernels: numba cannot cache a function that calls set_parallel_chunksize)
+        with numba.parallel_chunksize(1):
+            rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
+                              self.inv_mass, d.kconn, d.kgrad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
+                              self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc,
+                              self.vpresc, self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
+                              self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc)
         self.steps += n_steps
         self.dt = dt
         return samples[:rows]
 
+    # Elements are split into this many blocks per thread, handed out dynamically (chunk size 1): on a
+    # machine shared with other jobs a descheduled thread then holds up only its current block, not half
+    # of the step (with one block per thread, two threads ran 5x slower than one under a load of 15).
+    BLOCKS_PER_THREAD = 8
+
     def _buffers(self):
         t = max(1, numba.get_num_threads())
-        if self.buf.shape[0] != t:
-            self.buf = np.zeros((t, self.disc.n_nodes, 3))
+        n = 1 if t == 1 else t * self.BLOCKS_PER_THREAD
+        if self.buf.shape[0] != n:
+            self.buf = np.zeros((n, self.disc.n_nodes, 3))
         return self.buf
+
+    # A damaged (or loading) element takes the eigenvalue path: several times the cost of an elastic one.
+    # Weights for splitting the elements into blocks; only the balance depends on them, not the result.
+    BLOCK_WEIGHT_DAMAGED = 5.0
+    BLOCK_WEIGHT_DEAD = 0.05
+
+    def _blocks(self, n_blocks):
+        """Element ranges elo[b]:elo[b+1] of about equal estimated cost, the node range nlo[b]:nhi[b] that
+        each touches, and per node the blocks bfirst[n]:bend[n] that may cover it (re-balanced every chunk
+        as damage spreads). Elements are sorted by lowest node (`discretise`), so nlo is nondecreasing."""
+        ne, nn = self.disc.n_elements, self.disc.n_nodes
+        if n_blocks == 1:
+            return (np.array([0, ne], np.int64), np.array([0], np.int64), np.array([nn], np.int64),
+                    np.zeros(nn, np.int32), np.ones(nn, np.int32))
+        live = self.alive == 1
+        w = np.where(live, 1.0, self.BLOCK_WEIGHT_DEAD)
+        if not self.elastic:
+            w += self.BLOCK_WEIGHT_DAMAGED * (live & ((self.dmt > 0.0) | (self.dmc > 0.0)))
+        cum = np.cumsum(w)
+        cuts = np.searchsorted(cum, cum[-1] * np.arange(1, n_blocks) / n_blocks)
+        elo = np.concatenate([[0], cuts, [ne]]).astype(np.int64)
+        nlo = np.zeros(n_blocks, np.int64)
+        nhi = np.zeros(n_blocks, np.int64)
+        for b in range(n_blocks):
+            if elo[b + 1] > elo[b]:
+                nlo[b] = self._emin[elo[b]:elo[b + 1]].min()
+                nhi[b] = self._emax[elo[b]:elo[b + 1]].max() + 1
+        nodes = np.arange(nn)
+        # blocks b with nlo[b] <= n are b < bend; blocks with nhi[b] > n are among b >= bfirst (running max)
+        bend = np.searchsorted(np.maximum.accumulate(nlo), nodes, side="right").astype(np.int32)
+        bfirst = np.searchsorted(np.maximum.accumulate(nhi), nodes, side="right").astype(np.int32)
+        return elo, nlo, nhi, bfirst, bend
 
     def detach_fragments(self) -> float:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed.
@@ -148,14 +196,25 @@ class Simulation:
                 "kinetic": ke, "stored": stored, "penalty": pen, "damping": float(self.acc[ex.ACC_D_DAMP]),
                 "friction": float(self.acc[ex.ACC_D_FRIC])}
 
+    def _numbering(self) -> np.ndarray:
+        """Fingerprint of the node and element numbering: the state arrays only mean something with it
+        (a checkpoint from before the renumbering in `discretise` would load silently scrambled)."""
+        c = self.disc.kconn.astype(np.int64)
+        w = np.arange(1, c.shape[0] + 1, dtype=np.int64)
+        return np.array([c.shape[0], int(np.sum(c[:, 0] * w % 1000003)), int(np.sum(c[:, 3] * (w % 997)))])
+
     def state(self) -> dict:
         out = {k: getattr(self, k) for k in STATE_ARRAYS}
         out["fragment_volume"] = np.array(self.fragment_volume)
         out["chip_volume"] = np.array(self.chip_volume)
         out["steps"] = np.array(self.steps)
+        out["numbering"] = self._numbering()
         return out
 
     def load_state(self, st: dict):
+        if "numbering" not in st or not np.array_equal(np.asarray(st["numbering"]), self._numbering()):
+            raise ValueError("the saved state was written for another node/element numbering of this mesh "
+                             "(an older femcut); start the run again without resume")
         for k in STATE_ARRAYS:
             getattr(self, k)[...] = st[k]
         self.fragment_volume = float(st["fragment_volume"])
