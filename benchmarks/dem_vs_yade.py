@@ -27,6 +27,7 @@ sys.path.insert(0, str(HERE.parent))
 
 from demcut import laws                       # noqa: E402
 from demcut.engine import Simulation          # noqa: E402
+from demcut.packing import spatial_order      # noqa: E402
 
 E, KS_OVER_KN, RHO, DAMP, DT = 30e9, 0.3, 2650.0, 0.4, 2.602245e-8
 SIG_T, COH, PHI_DEG = 10e6, 40e6, 30.0
@@ -47,12 +48,16 @@ def build():
     par[laws.MU] = math.tan(math.radians(PHI_DEG))
     par[laws.TANPHI_B] = math.tan(math.radians(PHI_DEG))
     par[laws.DAMP] = DAMP
+    # demcut's own particle order (packing.spatial_order: Morton), ids of bonds and ends mapped to it
+    o = spatial_order(pk[:, :3])
+    new_id = np.empty(len(o), np.int64); new_id[o] = np.arange(len(o))
+    pk, bonds = pk[o], new_id[bonds]
     sim = Simulation(pk[:, :3], pk[:, 3], RHO, par)
     sim.skin = SKIN
     sim.bond(pairs=bonds, tensile=SIG_T, cohesion=COH)
     sim.dt = DT
-    bottom = ends[ends[:, 0] == -1, 1]
-    top = ends[ends[:, 0] == 1, 1]
+    bottom = new_id[ends[ends[:, 0] == -1, 1]]
+    top = new_id[ends[ends[:, 0] == 1, 1]]
     z = sim.pos[:, 2]
     sim.vel[:, 2] = V_END - 2 * V_END * (z - P0) / (P1 - P0)
     sim.fixmode[bottom] = 2

@@ -17,14 +17,17 @@ from .laws import (interaction_forces_serial, interaction_forces_parallel, inter
                    INTACT, BROKEN, CONTACT)
 from .walls import wall_forces, wall_energy
 from .integrate import integrate_serial, integrate_parallel
-from .neighbors import find_pairs, contact_pairs, particle_adjacency, csr_by_first
+from .neighbors import find_pairs, contact_pairs, csr_by_first
+
+# threaded kernels above this many interactions (bonds + contacts)
+PARALLEL_MIN_INTERACTIONS = 20_000
 
 
 @njit(cache=True)
 def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin,
             pos, vel, angvel, rad, mass, inertia, fixmode, vpresc, force_out, pos_build,
             ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos,
-            fi, ti, tj, adj_ptr, adj_k, adj_side, fw, tw,
+            fbuf, chunks,
             plane_pt, plane_n, plane_v, plane_force, plane_force_sum,
             pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force, pick_force_sum, acc):
     """acc: [work of walls, work of prescribed-particle holders, damping, friction, bond-break
@@ -38,13 +41,12 @@ def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin,
         step = step0 + s
         nt, ns, fr, eb = interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, mt,
                                             sig_t, coh, broken_step, crack_type, crack_pos,
-                                            fi, ti, tj, par, step, dt)
-        pw, pfr = wall_forces(pos, vel, angvel, rad, fw, tw, plane_pt, plane_n, plane_v, plane_force,
+                                            fbuf, chunks, par, step, dt)
+        pw, pfr = wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_force,
                               pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force,
                               Ec, kratio, dt)
-        ke, dmp, prw, maxd2 = integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc,
-                                        adj_ptr, adj_k, adj_side, fi, ti, tj, fw, tw, force_out,
-                                        alpha, dt, pos_build)
+        ke, dmp, prw, maxd2 = integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, fbuf,
+                                        force_out, alpha, dt, pos_build)
         # walls move after the step (their force was evaluated at the start position)
         for q in range(len(plane_pt)):
             for c in range(3):
@@ -86,13 +88,12 @@ class Simulation:
         self.fixmode = np.zeros(n, np.int8)
         self.vpresc = np.zeros((n, 3))
         self.force_out = np.zeros((n, 3))
-        self.fw = np.zeros((n, 3)); self.tw = np.zeros((n, 3))
         self.par = np.asarray(par, float).copy()
         assert len(self.par) == NPAR
         self.skin = skin_factor * self.rad.min()
         import numba
         self.threads = numba.get_num_threads()
-        self.parallel_min_interactions = 200_000
+        self.parallel_min_interactions = PARALLEL_MIN_INTERACTIONS
         self.step = 0
         self.time = 0.0
         self.dt = None
@@ -105,6 +106,8 @@ class Simulation:
         self.nb = 0
         self._set_interactions(np.zeros(0, np.int32), np.zeros(0, np.int32))
         self.bptr = np.zeros(n + 1, np.int64); self.bpartner = np.zeros(0, np.int32)
+        self.fbuf = None
+        self._set_chunks()
 
     # ---- set-up -------------------------------------------------------------------------------
     def planes(self, pts, normals, vels):
@@ -143,6 +146,10 @@ class Simulation:
             bi, bj = np.asarray(pairs[:, 0], np.int32), np.asarray(pairs[:, 1], np.int32)
         sw = bi > bj
         bi, bj = np.where(sw, bj, bi).astype(np.int32), np.where(sw, bi, bj).astype(np.int32)
+        # bonds in particle order (with spatially ordered particles, neighbouring bonds touch
+        # neighbouring memory)
+        o = np.lexsort((bj, bi))
+        bi, bj = np.ascontiguousarray(bi[o]), np.ascontiguousarray(bj[o])
         self._set_interactions(bi, bj)
         self.nb = len(bi)
         self.kind[:] = INTACT
@@ -176,9 +183,7 @@ class Simulation:
         self.broken_step = cat(self.broken_step, np.full(mc, -1, np.int64))
         self.crack_type = cat(self.crack_type, np.zeros(mc, np.int8))
         self.crack_pos = cat(self.crack_pos, np.zeros((mc, 3)))
-        m = len(self.ii)
-        self.fi = np.zeros((m, 3)); self.ti = np.zeros((m, 3)); self.tj = np.zeros((m, 3))
-        self.adj_ptr, self.adj_k, self.adj_side = particle_adjacency(self.n, self.ii, self.jj)
+        self._set_chunks()
         self.pos_build = self.pos.copy()
         self.n_rebuilds = getattr(self, "n_rebuilds", 0) + 1
 
@@ -210,10 +215,23 @@ class Simulation:
         return safety * t
 
     # ---- running ------------------------------------------------------------------------------
+    def _use_threads(self):
+        return self.threads > 1 and len(self.ii) > self.parallel_min_interactions
+
+    def _set_chunks(self):
+        """Split bonds and contacts into one contiguous chunk per thread (each with its own force
+        buffer); equal counts of each, since a bond costs more than a contact."""
+        t = self.threads if self._use_threads() else 1
+        nb, m = self.nb, len(self.ii)
+        bcut = np.linspace(0, nb, t + 1).round().astype(np.int64)
+        ccut = np.linspace(nb, m, t + 1).round().astype(np.int64)
+        self.chunks = np.ascontiguousarray(np.stack([bcut[:-1], bcut[1:], ccut[:-1], ccut[1:]], axis=1))
+        if getattr(self, "fbuf", None) is None or self.fbuf.shape != (t, self.n, 6):
+            self.fbuf = np.zeros((t, self.n, 6))
+
     def _kernels(self):
-        # threads only pay on big systems (a prange launch costs microseconds, and on a loaded
-        # 2-core machine a descheduled worker stalls the whole step)
-        if self.threads > 1 and len(self.ii) > self.parallel_min_interactions:
+        # threads pay only above a few thousand particles (a prange launch costs microseconds)
+        if self._use_threads():
             return interaction_forces_parallel, integrate_parallel
         return interaction_forces_serial, integrate_serial
 
@@ -224,13 +242,14 @@ class Simulation:
         self.plane_force_sum[:] = 0.0
         left = nsteps
         while left > 0:
+            if len(self.chunks) != (self.threads if self._use_threads() else 1):
+                self._set_chunks()
             done = advance(*self._kernels(), left, self.step, self.dt, self.par, self.skin,
                            self.pos, self.vel, self.angvel, self.rad, self.mass, self.inertia,
                            self.fixmode, self.vpresc, self.force_out, self.pos_build,
                            self.ii, self.jj, self.kind, self.d0, self.nprev, self.fs, self.mb, self.mt,
                            self.sig_t, self.coh, self.broken_step, self.crack_type, self.crack_pos,
-                           self.fi, self.ti, self.tj, self.adj_ptr, self.adj_k, self.adj_side,
-                           self.fw, self.tw, self.plane_pt, self.plane_n, self.plane_v,
+                           self.fbuf, self.chunks, self.plane_pt, self.plane_n, self.plane_v,
                            self.plane_force, self.plane_force_sum, self.pick_on, self.pick_c,
                            self.pick_a, self.pick_v, self.pick_geom, self.pick_fs, self.pick_force,
                            self.pick_force_sum, self.acc)
@@ -286,12 +305,11 @@ class Simulation:
         self.step = int(d["step"]); self.time = float(d["time"]); self.dt = float(d["dt"])
         self.nb = int(d["nb"]); self.skin = float(d["skin"]); self.pick_on = bool(d["pick_on"])
         self.n = len(self.rad)
-        self.force_out = np.zeros((self.n, 3)); self.fw = np.zeros((self.n, 3)); self.tw = np.zeros((self.n, 3))
+        self.force_out = np.zeros((self.n, 3))
         self.plane_force = np.zeros_like(self.plane_pt); self.plane_force_sum = np.zeros_like(self.plane_pt)
         self.pick_force = np.zeros(3); self.pick_force_sum = np.zeros(3)
-        m = len(self.ii)
-        self.fi = np.zeros((m, 3)); self.ti = np.zeros((m, 3)); self.tj = np.zeros((m, 3))
-        self.adj_ptr, self.adj_k, self.adj_side = particle_adjacency(self.n, self.ii, self.jj)
+        self.fbuf = None
+        self._set_chunks()
         self.pos_build = self.pos.copy()
 
 

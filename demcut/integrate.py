@@ -10,40 +10,40 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, inline="always")
-def _damped(f, v, m, alpha, dt):
+@njit(cache=True, inline="always", error_model="numpy")
+def _damped(f, v, m, inv_m, alpha, dt):
     """New velocity under force f with local damping; returns (v_new, damping work, kinetic)."""
-    vt = v + 0.5 * dt * f / m
+    vt = v + 0.5 * dt * f * inv_m
     sg = 1.0 if vt > 0.0 else (-1.0 if vt < 0.0 else 0.0)
-    vn = v + dt * (f - alpha * abs(f) * sg) / m
+    vn = v + dt * (f - alpha * abs(f) * sg) * inv_m
     return vn, alpha * abs(f) * sg * 0.5 * (v + vn) * dt, 0.5 * m * v * vn
 
 
-def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, adj_side,
-              fi, ti, tj, fw, tw, force_out, alpha, dt, pos_build):
-    """One step for all particles. Returns (kinetic energy, damping dissipation this step,
-    work of the holders of prescribed particles this step, max squared displacement since the
-    last neighbour build)."""
+def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, fbuf, force_out, alpha, dt, pos_build):
+    """One step for all particles, with the forces summed over the chunk buffers fbuf[t] (which are
+    zeroed again for the next step). Returns (kinetic energy, damping dissipation this step, work of
+    the holders of prescribed particles this step, max squared displacement since the last neighbour
+    build)."""
     n = len(mass)
+    nbuf = fbuf.shape[0]
     ke = 0.0
     damp = 0.0
     presc = 0.0
     maxd2 = 0.0
     for p in prange(n):
-        f0 = fw[p, 0]; f1 = fw[p, 1]; f2 = fw[p, 2]
-        t0 = tw[p, 0]; t1 = tw[p, 1]; t2 = tw[p, 2]
-        for e in range(adj_ptr[p], adj_ptr[p + 1]):
-            k = adj_k[e]
-            if adj_side[e] == 0:
-                f0 += fi[k, 0]; f1 += fi[k, 1]; f2 += fi[k, 2]
-                t0 += ti[k, 0]; t1 += ti[k, 1]; t2 += ti[k, 2]
-            else:
-                f0 -= fi[k, 0]; f1 -= fi[k, 1]; f2 -= fi[k, 2]
-                t0 += tj[k, 0]; t1 += tj[k, 1]; t2 += tj[k, 2]
+        f0 = 0.0; f1 = 0.0; f2 = 0.0
+        t0 = 0.0; t1 = 0.0; t2 = 0.0
+        for b in range(nbuf):
+            f0 += fbuf[b, p, 0]; f1 += fbuf[b, p, 1]; f2 += fbuf[b, p, 2]
+            t0 += fbuf[b, p, 3]; t1 += fbuf[b, p, 4]; t2 += fbuf[b, p, 5]
+            for c in range(6):
+                fbuf[b, p, c] = 0.0
         force_out[p, 0] = f0; force_out[p, 1] = f1; force_out[p, 2] = f2
         fm = fixmode[p]
         m = mass[p]
         I = inertia[p]
+        im = 1.0 / m
+        iI = 1.0 / I
         if fm == 1:
             presc += -(f0 * vpresc[p, 0] + f1 * vpresc[p, 1] + f2 * vpresc[p, 2]) * dt
             for c in range(3):
@@ -54,17 +54,17 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, 
                 presc += -f2 * vpresc[p, 2] * dt
                 vel[p, 2] = vpresc[p, 2]
             else:
-                vel[p, 2], dd, kk = _damped(f2, vel[p, 2], m, alpha, dt)
+                vel[p, 2], dd, kk = _damped(f2, vel[p, 2], m, im, alpha, dt)
                 damp += dd; ke += kk
-            vel[p, 0], dd, kk = _damped(f0, vel[p, 0], m, alpha, dt)
+            vel[p, 0], dd, kk = _damped(f0, vel[p, 0], m, im, alpha, dt)
             damp += dd; ke += kk
-            vel[p, 1], dd, kk = _damped(f1, vel[p, 1], m, alpha, dt)
+            vel[p, 1], dd, kk = _damped(f1, vel[p, 1], m, im, alpha, dt)
             damp += dd; ke += kk
-            angvel[p, 0], dd, kk = _damped(t0, angvel[p, 0], I, alpha, dt)
+            angvel[p, 0], dd, kk = _damped(t0, angvel[p, 0], I, iI, alpha, dt)
             damp += dd; ke += kk
-            angvel[p, 1], dd, kk = _damped(t1, angvel[p, 1], I, alpha, dt)
+            angvel[p, 1], dd, kk = _damped(t1, angvel[p, 1], I, iI, alpha, dt)
             damp += dd; ke += kk
-            angvel[p, 2], dd, kk = _damped(t2, angvel[p, 2], I, alpha, dt)
+            angvel[p, 2], dd, kk = _damped(t2, angvel[p, 2], I, iI, alpha, dt)
             damp += dd; ke += kk
         d2 = 0.0
         for c in range(3):
@@ -76,5 +76,5 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, adj_ptr, adj_k, 
 
 
 # one source, two compilations: serial (best on a loaded machine) and threaded
-integrate_serial = njit(cache=True)(integrate)
-integrate_parallel = njit(cache=True, parallel=True)(integrate)
+integrate_serial = njit(cache=True, error_model="numpy")(integrate)
+integrate_parallel = njit(cache=True, parallel=True, error_model="numpy")(integrate)

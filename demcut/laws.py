@@ -2,8 +2,10 @@
 bond used only by the YADE benchmark. One call evaluates every interaction of one time step.
 
 Conventions: n is the unit vector from i to j; every stored force/moment is the one acting ON i
-(j gets the opposite force). Forces are written per interaction (f_i, torque_i, torque_j) and gathered
-per particle afterwards, so the loop over interactions runs in parallel without write races.
+(j gets the opposite force). Forces and torques are added straight into per-particle buffers
+fbuf[chunk, particle, 0:6] (force, torque): the interactions are split into a few contiguous chunks
+(one per thread), each chunk owns one buffer, so the threaded loop has no write races and no
+per-interaction force arrays have to be written and read back. The integrator sums the buffers.
 Interaction kinds: 0 intact bond, 1 broken bond (now an ordinary frictional contact; the pair stays
 in the bond list so it never also enters the contact list: no double counting), 2 contact pair from
 the neighbour list.
@@ -20,16 +22,17 @@ INTACT, BROKEN, CONTACT = 0, 1, 2
 TENSILE, SHEAR = 1, 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
 def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, mt,
                        sig_t, coh, broken_step, crack_type, crack_pos,
-                       fi_out, ti_out, tj_out, par, step, dt):
-    """Evaluate all interactions for one step. Returns (tensile breaks, shear breaks,
-    friction dissipation, energy released by breaking bonds)."""
+                       fbuf, chunks, par, step, dt):
+    """Evaluate all interactions for one step, adding forces and torques into fbuf[t] for the
+    interactions of chunk t (chunks[t] = bond range lo, hi, contact range lo, hi). Returns (tensile
+    breaks, shear breaks, friction dissipation, energy released by breaking bonds)."""
     law = int(par[LAW])
     Ec = par[EC]
     kratio = par[KRATIO]
@@ -43,182 +46,184 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
     n_s = 0
     fric = 0.0
     e_break = 0.0
-    m = len(ii)
-    for k in prange(m):
-        i = ii[k]
-        j = jj[k]
-        ri = rad[i]
-        rj = rad[j]
-        dx = pos[j, 0] - pos[i, 0]
-        dy = pos[j, 1] - pos[i, 1]
-        dz = pos[j, 2] - pos[i, 2]
-        d = np.sqrt(dx * dx + dy * dy + dz * dz)
-        L = ri + rj
-        kd = kind[k]
-        # contact reference distance: a pair that was bonded while overlapping (packing overlaps are
-        # locked in, not relaxed away) touches force-free at its bonding distance, so a breaking
-        # bond does not release the packing's stored overlap as a spurious explosion
-        Lc = L
-        if d0[k] > 0.0 and d0[k] < L:
-            Lc = d0[k]
-        if kd != INTACT and d >= Lc:
-            # separated contact: no force, history forgotten
-            fs[k, 0] = 0.0; fs[k, 1] = 0.0; fs[k, 2] = 0.0
-            for c in range(3):
-                fi_out[k, c] = 0.0; ti_out[k, c] = 0.0; tj_out[k, c] = 0.0
-            nprev[k, 0] = dx / d; nprev[k, 1] = dy / d; nprev[k, 2] = dz / d
-            continue
-        nx = dx / d
-        ny = dy / d
-        nz = dz / d
-        # rotate the stored shear force (and bending moment) with the contact plane: tilt of the normal
-        # and spin about it (the usual incremental-history rule)
-        ox, oy, oz = _cross(nprev[k, 0], nprev[k, 1], nprev[k, 2], nx, ny, nz)
-        sp = 0.5 * dt * ((angvel[i, 0] + angvel[j, 0]) * nx + (angvel[i, 1] + angvel[j, 1]) * ny
-                         + (angvel[i, 2] + angvel[j, 2]) * nz)
-        ax = ox + sp * nx
-        ay = oy + sp * ny
-        az = oz + sp * nz
-        c0, c1, c2 = _cross(fs[k, 0], fs[k, 1], fs[k, 2], ax, ay, az)
-        sx = fs[k, 0] - c0
-        sy = fs[k, 1] - c1
-        sz = fs[k, 2] - c2
-        proj = sx * nx + sy * ny + sz * nz
-        sx -= proj * nx; sy -= proj * ny; sz -= proj * nz
-        nprev[k, 0] = nx; nprev[k, 1] = ny; nprev[k, 2] = nz
-        rmin = min(ri, rj)
-        if law == LAW_JCFPM:
-            # lever arms: plain radii for the relative velocity, r - overlap/2 for torques
-            li = ri; lj = rj
-            vf = L / d
-        else:
-            # contact point in the middle of the gap (bond) or of the overlap (contact)
-            li = ri + 0.5 * (d - L); lj = d - li
-            vf = 1.0
-        # relative velocity of j's contact point w.r.t. i's:
-        #   vj + wj x (-lj n) - vi - wi x (li n)
-        w1, w2, w3 = _cross(angvel[j, 0], angvel[j, 1], angvel[j, 2], nx, ny, nz)
-        u1, u2, u3 = _cross(angvel[i, 0], angvel[i, 1], angvel[i, 2], nx, ny, nz)
-        rvx = vf * (vel[j, 0] - vel[i, 0]) - lj * w1 - li * u1
-        rvy = vf * (vel[j, 1] - vel[i, 1]) - lj * w2 - li * u2
-        rvz = vf * (vel[j, 2] - vel[i, 2]) - lj * w3 - li * u3
-        rvn = rvx * nx + rvy * ny + rvz * nz
-        tx = (rvx - rvn * nx) * dt
-        ty = (rvy - rvn * ny) * dt
-        tz = (rvz - rvn * nz) * dt
-        fnx = 0.0; fny = 0.0; fnz = 0.0
-        mx = 0.0; my = 0.0; mz = 0.0
-        broke = 0
-        if kd == INTACT and law == LAW_PARALLEL_BOND:
-            Rb = lam * rmin
-            A = np.pi * Rb * Rb
-            I = 0.25 * np.pi * Rb ** 4
-            J = 2.0 * I
-            knb = Eb / L
-            ksb = knb / kratio
-            sx += ksb * A * tx; sy += ksb * A * ty; sz += ksb * A * tz
-            Fn = knb * A * (d - d0[k])              # tension positive; on i: +Fn n
-            # relative rotation increment split into twist (about n) and bending
-            wrx = (angvel[j, 0] - angvel[i, 0]) * dt
-            wry = (angvel[j, 1] - angvel[i, 1]) * dt
-            wrz = (angvel[j, 2] - angvel[i, 2]) * dt
-            wtw = wrx * nx + wry * ny + wrz * nz
-            b0, b1, b2 = _cross(mb[k, 0], mb[k, 1], mb[k, 2], ax, ay, az)
-            bx = mb[k, 0] - b0; by = mb[k, 1] - b1; bz = mb[k, 2] - b2
-            bp = bx * nx + by * ny + bz * nz
-            bx += knb * I * (wrx - wtw * nx) - bp * nx
-            by += knb * I * (wry - wtw * ny) - bp * ny
-            bz += knb * I * (wrz - wtw * nz) - bp * nz
-            tw = mt[k] + ksb * J * wtw
-            smag = np.sqrt(sx * sx + sy * sy + sz * sz)
-            bmag = np.sqrt(bx * bx + by * by + bz * bz)
-            sigma = Fn / A + beta * bmag * Rb / I
-            tau = smag / A + beta * abs(tw) * Rb / J
-            if not elastic:
-                if sigma >= sig_t[k]:
-                    broke = TENSILE
-                elif tau >= coh[k] - (Fn / A) * tanphi:
-                    broke = SHEAR
-            if broke == 0:
-                fnx = Fn * nx; fny = Fn * ny; fnz = Fn * nz
-                mb[k, 0] = bx; mb[k, 1] = by; mb[k, 2] = bz
-                mt[k] = tw
-                mx = bx + tw * nx; my = by + tw * ny; mz = bz + tw * nz
-            else:
-                e_break += 0.5 * Fn * Fn / (knb * A) + 0.5 * smag * smag / (ksb * A) \
-                    + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
-                mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
-                mt[k] = 0.0
-                # the contact that replaces it starts without shear history
-                sx = 0.0; sy = 0.0; sz = 0.0
-        elif kd == INTACT and law == LAW_JCFPM:
-            kn = 2.0 * Ec * ri * rj / L
-            ks = kn / kratio
-            A = np.pi * rmin * rmin
-            Fc = kn * (d0[k] - d)                   # compression positive
-            sx += ks * tx; sy += ks * ty; sz += ks * tz
-            if not elastic and -Fc > sig_t[k] * A:
-                broke = TENSILE
-                e_break += 0.5 * Fc * Fc / kn + 0.5 * (sx * sx + sy * sy + sz * sz) / ks
-                sx = 0.0; sy = 0.0; sz = 0.0
-            else:
-                smax = coh[k] * A + Fc * tanphi
-                smag = np.sqrt(sx * sx + sy * sy + sz * sz)
-                if not elastic and smag > smax:
-                    broke = SHEAR
-                    e_break += 0.5 * Fc * Fc / kn + 0.5 * smag * smag / ks
-                    sx = 0.0; sy = 0.0; sz = 0.0
-                else:
-                    fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
-                    li = ri - 0.5 * (L - d); lj = rj - 0.5 * (L - d)
-        if broke != 0:
-            # the contact that takes over keeps part of the bond's energy: only the rest is released
-            if d < Lc:
+    for t in prange(len(chunks)):
+        for part in range(2):
+            for k in range(chunks[t, 2 * part], chunks[t, 2 * part + 1]):
+                i = ii[k]
+                j = jj[k]
+                ri = rad[i]
+                rj = rad[j]
+                dx = pos[j, 0] - pos[i, 0]
+                dy = pos[j, 1] - pos[i, 1]
+                dz = pos[j, 2] - pos[i, 2]
+                d = np.sqrt(dx * dx + dy * dy + dz * dz)
+                L = ri + rj
+                kd = kind[k]
+                # contact reference distance: a pair that was bonded while overlapping (packing overlaps are
+                # locked in, not relaxed away) touches force-free at its bonding distance, so a breaking
+                # bond does not release the packing's stored overlap as a spurious explosion
+                Lc = L
+                if d0[k] > 0.0 and d0[k] < L:
+                    Lc = d0[k]
+                if kd != INTACT and d >= Lc:
+                    # separated contact: no force, history forgotten. (The stored normal only serves to rotate
+                    # the shear history, which is zero now, so it needs no update until the pair touches.)
+                    if fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0:
+                        fs[k, 0] = 0.0; fs[k, 1] = 0.0; fs[k, 2] = 0.0
+                    continue
+                inv_d = 1.0 / d
+                nx = dx * inv_d
+                ny = dy * inv_d
+                nz = dz * inv_d
+                # rotate the stored shear force (and bending moment) with the contact plane: tilt of the normal
+                # and spin about it (the usual incremental-history rule)
+                ox, oy, oz = _cross(nprev[k, 0], nprev[k, 1], nprev[k, 2], nx, ny, nz)
+                sp = 0.5 * dt * ((angvel[i, 0] + angvel[j, 0]) * nx + (angvel[i, 1] + angvel[j, 1]) * ny
+                                 + (angvel[i, 2] + angvel[j, 2]) * nz)
+                ax = ox + sp * nx
+                ay = oy + sp * ny
+                az = oz + sp * nz
+                c0, c1, c2 = _cross(fs[k, 0], fs[k, 1], fs[k, 2], ax, ay, az)
+                sx = fs[k, 0] - c0
+                sy = fs[k, 1] - c1
+                sz = fs[k, 2] - c2
+                proj = sx * nx + sy * ny + sz * nz
+                sx -= proj * nx; sy -= proj * ny; sz -= proj * nz
+                nprev[k, 0] = nx; nprev[k, 1] = ny; nprev[k, 2] = nz
+                rmin = min(ri, rj)
                 if law == LAW_JCFPM:
-                    kc = 2.0 * Ec * ri * rj / L
+                    # lever arms: plain radii for the relative velocity, r - overlap/2 for torques
+                    li = ri; lj = rj
+                    vf = L * inv_d
                 else:
-                    kc = np.pi * rmin * rmin * Ec / L
-                e_break -= 0.5 * kc * (Lc - d) ** 2
-            kind[k] = BROKEN
-            kd = BROKEN
-            broken_step[k] = step
-            crack_type[k] = broke
-            crack_pos[k, 0] = pos[i, 0] + (ri + 0.5 * (d - L)) * nx
-            crack_pos[k, 1] = pos[i, 1] + (ri + 0.5 * (d - L)) * ny
-            crack_pos[k, 2] = pos[i, 2] + (ri + 0.5 * (d - L)) * nz
-            if broke == TENSILE:
-                n_t += 1
-            else:
-                n_s += 1
-        if kd != INTACT:
-            if d < Lc:
-                ov = Lc - d
-                if law == LAW_JCFPM:
+                    # contact point in the middle of the gap (bond) or of the overlap (contact)
+                    li = ri + 0.5 * (d - L); lj = d - li
+                    vf = 1.0
+                # relative velocity of j's contact point w.r.t. i's:
+                #   vj + wj x (-lj n) - vi - wi x (li n)
+                w1, w2, w3 = _cross(angvel[j, 0], angvel[j, 1], angvel[j, 2], nx, ny, nz)
+                u1, u2, u3 = _cross(angvel[i, 0], angvel[i, 1], angvel[i, 2], nx, ny, nz)
+                rvx = vf * (vel[j, 0] - vel[i, 0]) - lj * w1 - li * u1
+                rvy = vf * (vel[j, 1] - vel[i, 1]) - lj * w2 - li * u2
+                rvz = vf * (vel[j, 2] - vel[i, 2]) - lj * w3 - li * u3
+                rvn = rvx * nx + rvy * ny + rvz * nz
+                tx = (rvx - rvn * nx) * dt
+                ty = (rvy - rvn * ny) * dt
+                tz = (rvz - rvn * nz) * dt
+                fnx = 0.0; fny = 0.0; fnz = 0.0
+                mx = 0.0; my = 0.0; mz = 0.0
+                broke = 0
+                if kd == INTACT and law == LAW_PARALLEL_BOND:
+                    Rb = lam * rmin
+                    A = np.pi * Rb * Rb
+                    I = 0.25 * np.pi * Rb ** 4
+                    J = 2.0 * I
+                    knb = Eb / L
+                    ksb = knb / kratio
+                    sx += ksb * A * tx; sy += ksb * A * ty; sz += ksb * A * tz
+                    Fn = knb * A * (d - d0[k])              # tension positive; on i: +Fn n
+                    # relative rotation increment split into twist (about n) and bending
+                    wrx = (angvel[j, 0] - angvel[i, 0]) * dt
+                    wry = (angvel[j, 1] - angvel[i, 1]) * dt
+                    wrz = (angvel[j, 2] - angvel[i, 2]) * dt
+                    wtw = wrx * nx + wry * ny + wrz * nz
+                    b0, b1, b2 = _cross(mb[k, 0], mb[k, 1], mb[k, 2], ax, ay, az)
+                    bx = mb[k, 0] - b0; by = mb[k, 1] - b1; bz = mb[k, 2] - b2
+                    bp = bx * nx + by * ny + bz * nz
+                    bx += knb * I * (wrx - wtw * nx) - bp * nx
+                    by += knb * I * (wry - wtw * ny) - bp * ny
+                    bz += knb * I * (wrz - wtw * nz) - bp * nz
+                    tw = mt[k] + ksb * J * wtw
+                    smag = np.sqrt(sx * sx + sy * sy + sz * sz)
+                    bmag = np.sqrt(bx * bx + by * by + bz * bz)
+                    sigma = Fn / A + beta * bmag * Rb / I
+                    tau = smag / A + beta * abs(tw) * Rb / J
+                    if not elastic:
+                        if sigma >= sig_t[k]:
+                            broke = TENSILE
+                        elif tau >= coh[k] - (Fn / A) * tanphi:
+                            broke = SHEAR
+                    if broke == 0:
+                        fnx = Fn * nx; fny = Fn * ny; fnz = Fn * nz
+                        mb[k, 0] = bx; mb[k, 1] = by; mb[k, 2] = bz
+                        mt[k] = tw
+                        mx = bx + tw * nx; my = by + tw * ny; mz = bz + tw * nz
+                    else:
+                        e_break += 0.5 * Fn * Fn / (knb * A) + 0.5 * smag * smag / (ksb * A) \
+                            + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
+                        mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
+                        mt[k] = 0.0
+                        # the contact that replaces it starts without shear history
+                        sx = 0.0; sy = 0.0; sz = 0.0
+                elif kd == INTACT and law == LAW_JCFPM:
                     kn = 2.0 * Ec * ri * rj / L
-                    li = ri - 0.5 * ov; lj = rj - 0.5 * ov
-                else:
-                    kn = np.pi * rmin * rmin * Ec / L
-                    li = ri - 0.5 * ov; lj = rj - 0.5 * ov
-                ks = kn / kratio
-                sx += ks * tx; sy += ks * ty; sz += ks * tz
-                Fc = kn * ov
-                fmax = mu * Fc
-                smag = np.sqrt(sx * sx + sy * sy + sz * sz)
-                if smag > fmax:
-                    # Coulomb slip: energy dissipated = slip distance * friction force
-                    fric += (smag - fmax) * fmax / ks
-                    sc = fmax / smag
-                    sx *= sc; sy *= sc; sz *= sc
-                fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
-            else:
-                sx = 0.0; sy = 0.0; sz = 0.0
-        fs[k, 0] = sx; fs[k, 1] = sy; fs[k, 2] = sz
-        fx = fnx + sx; fy = fny + sy; fz = fnz + sz
-        fi_out[k, 0] = fx; fi_out[k, 1] = fy; fi_out[k, 2] = fz
-        # torque of the force about each centre: contact point at +li n from i, -lj n from j
-        q0, q1, q2 = _cross(nx, ny, nz, fx, fy, fz)
-        ti_out[k, 0] = li * q0 + mx; ti_out[k, 1] = li * q1 + my; ti_out[k, 2] = li * q2 + mz
-        tj_out[k, 0] = lj * q0 - mx; tj_out[k, 1] = lj * q1 - my; tj_out[k, 2] = lj * q2 - mz
+                    ks = kn / kratio
+                    A = np.pi * rmin * rmin
+                    Fc = kn * (d0[k] - d)                   # compression positive
+                    sx += ks * tx; sy += ks * ty; sz += ks * tz
+                    if not elastic and -Fc > sig_t[k] * A:
+                        broke = TENSILE
+                        e_break += 0.5 * Fc * Fc / kn + 0.5 * (sx * sx + sy * sy + sz * sz) / ks
+                        sx = 0.0; sy = 0.0; sz = 0.0
+                    else:
+                        smax = coh[k] * A + Fc * tanphi
+                        smag = np.sqrt(sx * sx + sy * sy + sz * sz)
+                        if not elastic and smag > smax:
+                            broke = SHEAR
+                            e_break += 0.5 * Fc * Fc / kn + 0.5 * smag * smag / ks
+                            sx = 0.0; sy = 0.0; sz = 0.0
+                        else:
+                            fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
+                            li = ri - 0.5 * (L - d); lj = rj - 0.5 * (L - d)
+                if broke != 0:
+                    # the contact that takes over keeps part of the bond's energy: only the rest is released
+                    if d < Lc:
+                        if law == LAW_JCFPM:
+                            kc = 2.0 * Ec * ri * rj / L
+                        else:
+                            kc = np.pi * rmin * rmin * Ec / L
+                        e_break -= 0.5 * kc * (Lc - d) ** 2
+                    kind[k] = BROKEN
+                    kd = BROKEN
+                    broken_step[k] = step
+                    crack_type[k] = broke
+                    crack_pos[k, 0] = pos[i, 0] + (ri + 0.5 * (d - L)) * nx
+                    crack_pos[k, 1] = pos[i, 1] + (ri + 0.5 * (d - L)) * ny
+                    crack_pos[k, 2] = pos[i, 2] + (ri + 0.5 * (d - L)) * nz
+                    if broke == TENSILE:
+                        n_t += 1
+                    else:
+                        n_s += 1
+                if kd != INTACT:
+                    if d < Lc:
+                        ov = Lc - d
+                        if law == LAW_JCFPM:
+                            kn = 2.0 * Ec * ri * rj / L
+                            li = ri - 0.5 * ov; lj = rj - 0.5 * ov
+                        else:
+                            kn = np.pi * rmin * rmin * Ec / L
+                            li = ri - 0.5 * ov; lj = rj - 0.5 * ov
+                        ks = kn / kratio
+                        sx += ks * tx; sy += ks * ty; sz += ks * tz
+                        Fc = kn * ov
+                        fmax = mu * Fc
+                        smag = np.sqrt(sx * sx + sy * sy + sz * sz)
+                        if smag > fmax:
+                            # Coulomb slip: energy dissipated = slip distance * friction force
+                            fric += (smag - fmax) * fmax / ks
+                            sc = fmax / smag
+                            sx *= sc; sy *= sc; sz *= sc
+                        fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
+                    else:
+                        sx = 0.0; sy = 0.0; sz = 0.0
+                fs[k, 0] = sx; fs[k, 1] = sy; fs[k, 2] = sz
+                fx = fnx + sx; fy = fny + sy; fz = fnz + sz
+                # torque of the force about each centre: contact point at +li n from i, -lj n from j
+                q0, q1, q2 = _cross(nx, ny, nz, fx, fy, fz)
+                fbuf[t, i, 0] += fx; fbuf[t, i, 1] += fy; fbuf[t, i, 2] += fz
+                fbuf[t, i, 3] += li * q0 + mx; fbuf[t, i, 4] += li * q1 + my; fbuf[t, i, 5] += li * q2 + mz
+                fbuf[t, j, 0] -= fx; fbuf[t, j, 1] -= fy; fbuf[t, j, 2] -= fz
+                fbuf[t, j, 3] += lj * q0 - mx; fbuf[t, j, 4] += lj * q1 - my; fbuf[t, j, 5] += lj * q2 - mz
     return n_t, n_s, fric, e_break
 
 
@@ -260,5 +265,5 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
 
 
 # one source, two compilations: serial (best on a loaded machine) and threaded
-interaction_forces_serial = njit(cache=True)(interaction_forces)
-interaction_forces_parallel = njit(cache=True, parallel=True)(interaction_forces)
+interaction_forces_serial = njit(cache=True, error_model="numpy")(interaction_forces)
+interaction_forces_parallel = njit(cache=True, parallel=True, error_model="numpy")(interaction_forces)

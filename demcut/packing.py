@@ -177,17 +177,33 @@ def _generate(spec: PackingSpec) -> Packing:
     return Packing(pos, rad, tuple(box), float(porosity), spec)
 
 
+def spatial_order(pos, bits=10):
+    """Permutation that puts particles in Morton (Z-curve) order of their cell on a 2^bits grid over
+    the bounding box: particles close in space get close indices, so the bond and contact loops
+    touch nearby memory (the same physics, a few times fewer cache misses)."""
+    pos = np.asarray(pos, float)
+    lo = pos.min(axis=0); span = np.maximum(pos.max(axis=0) - lo, 1e-300)
+    q = np.minimum(((pos - lo) / span * (1 << bits)).astype(np.int64), (1 << bits) - 1)
+    code = np.zeros(len(pos), np.int64)
+    for b in range(bits):
+        for c in range(3):
+            code |= ((q[:, c] >> b) & 1) << (3 * b + c)
+    return np.argsort(code, kind="stable")
+
+
 def get_packing(spec: PackingSpec) -> Packing:
-    """Packing for `spec`, from the disk cache when it exists."""
+    """Packing for `spec`, from the disk cache when it exists, particles in spatial order."""
     path = cache_dir() / f"pack_{_key(spec)}.npz"
     if path.exists():
         z = np.load(path)
-        return Packing(z["pos"], z["radius"], tuple(z["box"]), float(z["porosity"]), spec)
-    p = _generate(spec)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, pos=p.pos, radius=p.radius, box=np.asarray(p.box), porosity=p.porosity)
-    os.replace(tmp, path)
-    return p
+        p = Packing(z["pos"], z["radius"], tuple(z["box"]), float(z["porosity"]), spec)
+    else:
+        p = _generate(spec)
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez(tmp, pos=p.pos, radius=p.radius, box=np.asarray(p.box), porosity=p.porosity)
+        os.replace(tmp, path)
+    o = spatial_order(p.pos)
+    return Packing(np.ascontiguousarray(p.pos[o]), np.ascontiguousarray(p.radius[o]), p.box, p.porosity, spec)
 
 
 def overlap_stats(pos, rad):

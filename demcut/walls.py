@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cone_distance(x, y, z, c, a, sin_al, cos_al, rt):
     """Signed distance from a point to the pick surface and the outward unit normal there."""
     wx = x - c[0]; wy = y - c[1]; wz = z - c[2]
@@ -36,10 +36,10 @@ def cone_distance(x, y, z, c, a, sin_al, cos_al, rt):
     return d, cos_al * ex - sin_al * a[0], cos_al * ey - sin_al * a[1], cos_al * ez - sin_al * a[2]
 
 
-@njit(cache=True)
-def wall_forces(pos, vel, angvel, rad, fw, tw, plane_pt, plane_n, plane_v, plane_force,
+@njit(cache=True, error_model="numpy")
+def wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_force,
                 pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force, Ec, kratio, dt):
-    """Forces of all walls on the particles (into fw, tw). Returns (power of the walls on the
+    """Forces of all walls on the particles (added into fbuf[0]). Returns (power of the walls on the
     particles, pick friction dissipation). plane_force / pick_force get the force ON the particles."""
     n = len(rad)
     npl = len(plane_pt)
@@ -48,6 +48,8 @@ def wall_forces(pos, vel, angvel, rad, fw, tw, plane_pt, plane_n, plane_v, plane
     for q in range(npl):
         plane_force[q, 0] = 0.0; plane_force[q, 1] = 0.0; plane_force[q, 2] = 0.0
     pick_force[0] = 0.0; pick_force[1] = 0.0; pick_force[2] = 0.0
+    if npl == 0 and not pick_on:
+        return power, fric
     sin_al = pick_geom[0]; cos_al = pick_geom[1]; rt = pick_geom[2]; mu_p = pick_geom[3]
     # cheap reject: particles lower than the tip sphere bottom minus their size cannot miss it here,
     # so test only by the distance function (few flops)
@@ -106,12 +108,12 @@ def wall_forces(pos, vel, angvel, rad, fw, tw, plane_pt, plane_n, plane_v, plane
                 power += gx * pick_v[0] + gy * pick_v[1] + gz * pick_v[2]
             else:
                 pick_fs[p, 0] = 0.0; pick_fs[p, 1] = 0.0; pick_fs[p, 2] = 0.0
-        fw[p, 0] = fx; fw[p, 1] = fy; fw[p, 2] = fz
-        tw[p, 0] = txq; tw[p, 1] = tyq; tw[p, 2] = tzq
+        fbuf[0, p, 0] += fx; fbuf[0, p, 1] += fy; fbuf[0, p, 2] += fz
+        fbuf[0, p, 3] += txq; fbuf[0, p, 4] += tyq; fbuf[0, p, 5] += tzq
     return power, fric
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wall_energy(pos, rad, plane_pt, plane_n, pick_on, pick_c, pick_a, pick_geom, pick_fs, Ec, kratio):
     e = 0.0
     for p in range(len(rad)):

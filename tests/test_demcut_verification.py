@@ -84,29 +84,37 @@ def test_cut_volume_monotone_and_cutting_resists(smoke_cut):
     assert np.all(np.diff(r.cut_volume) >= 0)
 
 
-def test_mirrored_packing_flips_side_force(smoke_cut):
-    # At 2 mm particles and 2 mm depth a single run's side force is up to ~30 % of Fc (a few grains
-    # decide it), so CI checks the symmetry itself: mirroring the packing in y must flip the sign of
-    # the mean side force (a sign/chirality bug in the kernels would not). The magnitude check is
-    # the slow test below.
-    import demcut.cutting as C
+def _mirrored_packing(orig):
     from demcut.packing import Packing
-    orig = C.get_packing
 
     def mirrored(spec):
         p = orig(spec)
         pos = p.pos.copy()
         pos[:, 1] = spec.box[1] - pos[:, 1]
         return Packing(pos, p.radius, p.box, p.porosity, spec)
-    C.get_packing = mirrored
+    return mirrored
+
+
+def test_mirrored_packing_flips_side_force():
+    # Chirality of the kernels (torques, shear history rotation, pick contact): mirroring the packing
+    # in y must flip the side force and keep the other two. With fracture a cut is chaotic (rounding
+    # differences from another summation order grow until the crack pattern differs), so this is
+    # checked on the elastic cut (bonds unbreakable), where the mirrored run stays the mirror image:
+    # 1e-3 of the cutting force allows rounding-level drift, a sign error would give O(1).
+    import demcut.cutting as C
+    st = LinearCutSetup(resolution=2e-3, travel=2e-3, record_every=500)
+    a = run_linear_cut(MAT, Pick(), st, elastic=True)
+    orig = C.get_packing
+    C.get_packing = _mirrored_packing(orig)
     try:
-        m = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=2e-3, travel=6e-3, record_every=500))
+        b = run_linear_cut(MAT, Pick(), st, elastic=True)
     finally:
         C.get_packing = orig
-    eng = smoke_cut.displacement > 2e-3
-    a, b = smoke_cut.force_side[eng].mean(), m.force_side[eng].mean()
-    assert a * b < 0
-    assert abs(a) < 0.4 * smoke_cut.force_cutting[eng].mean()
+    scale = np.abs(a.force_cutting).max()
+    assert np.abs(a.force_side).max() > 1e-3 * scale      # there is a side force to flip
+    np.testing.assert_allclose(b.force_side, -a.force_side, atol=1e-3 * scale)
+    np.testing.assert_allclose(b.force_cutting, a.force_cutting, atol=1e-3 * scale)
+    np.testing.assert_allclose(b.force_normal, a.force_normal, atol=1e-3 * scale)
 
 
 @pytest.mark.slow
