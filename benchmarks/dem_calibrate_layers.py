@@ -11,6 +11,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
+import demcut                                    # noqa: E402
 from demcut import calibrate, table5_material   # noqa: E402
 
 # Table 3: rho g/cm3, UCS MPa, E GPa, nu, BTS MPa, c MPa, phi deg
@@ -33,9 +34,12 @@ def main():
                         cohesion=c * 1e6, friction_angle_deg=phi, resolution=RESOLUTION[fid], fidelity=fid,
                         start=table5_material(rho * 1e3) if L == "b" else None)
         a = cal.achieved
+        # re-read before writing: several layers may be calibrated by parallel processes
+        out = json.loads(out_path.read_text()) if out_path.exists() else {}
         out[L] = {"material": asdict(cal.material), "achieved": a, "targets": cal.targets,
-                  "iterations": cal.iterations, "notes": cal.notes, "wall_s": cal.wall_s}
-        out_path.write_text(json.dumps(out, indent=1))
+                  "iterations": cal.iterations, "notes": cal.notes, "wall_s": cal.wall_s,
+                  "demcut_version": demcut.__version__}
+        tmp = out_path.with_suffix(".tmp"); tmp.write_text(json.dumps(out, indent=1)); tmp.replace(out_path)
         print(f"{L}: UCS {a['ucs']/1e6:.2f}/{ucs} BTS {a['bts']/1e6:.2f}/{bts} E {a['young']/1e9:.2f}/{E} "
               f"ratio {a['ucs']/a['bts']:.2f}/{ucs/bts:.2f} iters {len(cal.iterations)} {time.time()-t:.0f}s "
               f"{cal.notes}", flush=True)

@@ -1,12 +1,27 @@
-"""Calibration: fit contact/bond modulus, bond tensile strength and cohesion to a layer's UCS, BTS
-and E with virtual UCS and Brazilian tests.
+"""Calibration: fit contact/bond modulus, bond tensile strength and cohesion (and, for high UCS/BTS
+targets, the interaction range and the bond moment contribution) to a layer's UCS, BTS and E with
+virtual UCS and Brazilian tests.
 
-Scaling used (exact for a linear-elastic-brittle bonded model at fixed geometry and c/sigma ratio):
-E ~ contact & bond modulus; UCS and BTS are homogeneous of degree 1 in (sigma_b, c_b). So each
-iteration (1) rescales the moduli by E_target / E, (2) moves the ratio q = c_b / sigma_b by a secant
-step in log space towards the target UCS/BTS, (3) rescales both strengths by BTS_target / BTS (and
-the UCS through the ratio). The ratio is bounded: if the target UCS/BTS is beyond what the model
-reaches (sphere models saturate; aD needs 17.9), the closest achieved is reported in `notes`.
+Scaling used (exact for a linear-elastic-brittle bonded model at fixed geometry and dimensionless
+parameters): E ~ contact & bond modulus; UCS and BTS are homogeneous of degree 1 in (sigma_b, c_b), so
+UCS/BTS depends only on the dimensionless parameters: c_b / sigma_b = q, the moment contribution beta,
+the interaction range gamma (and kn/ks, friction). Each iteration (1) rescales the moduli by
+E_target / E, (2) moves the ratio knob towards the target UCS/BTS by a secant step in log space,
+(3) rescales both strengths by BTS_target / BTS.
+
+The ratio knob (measured with benchmarks/dem_ratio_explore.py, coarse, q = 12: UCS/BTS 5.5 at
+gamma 1.2 / beta 1, 8.8 at gamma 1.2 / beta 0.4, 7.7 at gamma 1.5 / beta 1, 10.6 at gamma 1.5 / beta 0.4,
+11.9 at gamma 1.8 / beta 1):
+- gamma (chosen once from the target): bonding near, not only touching, neighbours raises the
+  coordination number, i.e. grain interlocking (Scholtes & Donze 2013); 1.2 up to UCS/BTS 8, 1.5 up
+  to 10.5, else 1.8 (each step costs about twice the bonds).
+- q = c_b / sigma_b while the UCS is still limited by bond shear (low targets, beta = 1);
+- then beta, the share of the bending/twisting moment in the peak bond stress (q held at its
+  bound): in compression bonds break mostly by bending of the grain chains, in the Brazilian test by
+  stretching, so a smaller beta lifts the UCS far more than the BTS. It is bounded below by 0.4:
+  below that the ratio falls again (the bonds stop breaking in compression at all and failure turns
+  into the frictional sliding of the few that do).
+Beyond what the knob reaches (aD needs 17.9), the closest achieved is reported in `notes`.
 """
 from __future__ import annotations
 
@@ -21,6 +36,19 @@ from .virtual_tests import ucs_test, brazilian_test, SPECIMEN_DIAMETERS
 
 ITERATIONS = {"smoke": 2, "coarse": 6, "paper": 5}
 Q_BOUNDS = (0.3, 12.0)           # c_b / sigma_b searched within this range
+BETA_BOUNDS = (0.4, 1.0)         # moment contribution searched within this range
+# interaction range by target UCS/BTS, and the macro E / E_c it gives (both from the exploration)
+RANGE_BY_RATIO = ((8.0, 1.2), (10.5, 1.5), (math.inf, 1.8))
+E_OVER_EC = {1.2: 0.99, 1.5: 1.94, 1.8: 5.27}
+# default sensitivities (same exploration): d log(UCS/BTS) / d log(beta), d log BTS / d log beta
+SLOPE_BETA = -0.52
+BTS_SLOPE_BETA = -0.45
+# UCS/BTS at beta = 1 and q at its bound, by gamma (where the beta phase starts)
+RATIO_BETA1 = {1.2: 5.5, 1.5: 7.7, 1.8: 11.9}
+
+
+def interaction_range_for(ratio):
+    return next(g for r, g in RANGE_BY_RATIO if ratio <= r)
 TOLERANCE = 0.10                 # UCS and BTS within 10 % (issue 3 target at coarse fidelity)
 
 
@@ -43,13 +71,24 @@ def table5_material(density=2740.0):
 
 def _start(density, young, ucs, bts):
     """Generic start: Table 5 scaled by the layer's E and BTS relative to layer b's (E 3.10 GPa,
-    BTS 4.13 MPa, UCS 21.35 MPa); c/sigma scaled by the UCS/BTS ratio."""
+    BTS 4.13 MPa, UCS 21.35 MPa); interaction range from the target UCS/BTS; c/sigma scaled by the
+    UCS/BTS ratio, or at its bound with the moment contribution from the default sensitivity when
+    the ratio is above what beta = 1 reaches."""
     b = table5_material(density)
-    se = young / 3.10e9
+    ratio = ucs / bts
+    g = interaction_range_for(ratio)
+    se = young / 3.10e9 * E_OVER_EC[1.2] / E_OVER_EC[g]
     st = bts / 4.13e6
-    q = (11.0 / 7.0) * (ucs / bts) / (21.35 / 4.13)
+    q = (11.0 / 7.0) * ratio / (21.35 / 4.13)
+    beta = 1.0
+    if ratio > RATIO_BETA1[g]:
+        q = Q_BOUNDS[1]
+        beta = min(max((ratio / RATIO_BETA1[g]) ** (1.0 / SLOPE_BETA), BETA_BOUNDS[0]), BETA_BOUNDS[1])
+        st *= beta ** (-BTS_SLOPE_BETA)
+    q = min(q, Q_BOUNDS[1])
     return replace(b, contact_modulus=b.contact_modulus * se, bond_modulus=b.bond_modulus * se,
-                   bond_tensile_strength=7e6 * st, bond_cohesion=7e6 * st * q)
+                   bond_tensile_strength=7e6 * st, bond_cohesion=7e6 * st * q, bond_range=g,
+                   moment_contribution=beta)
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
@@ -65,7 +104,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
         b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
         rec = {"iteration": it, "contact_modulus": mat.contact_modulus, "bond_modulus": mat.bond_modulus,
-               "moment_contribution": mat.moment_contribution,
+               "moment_contribution": mat.moment_contribution, "bond_range": mat.bond_range,
                "bond_tensile_strength": mat.bond_tensile_strength, "bond_cohesion": mat.bond_cohesion,
                "ucs": u.strength, "bts": b.strength, "young": u.young,
                "ucs_particles": u.n_particles, "bts_particles": b.n_particles,
@@ -78,41 +117,61 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
             # (no pick force in a calibration: the peak UCS platen load in N is reported instead)
             progress(it + 1, n_it, 0.0, u.strength * (SPECIMEN_DIAMETERS[fidelity][0] * resolution) ** 2,
                      time.time() - t0)
-        if err < 0.03 and abs(u.young / young - 1) < 0.05:
+        # stop well inside the 10 % target (the specimen-to-specimen scatter at coarse is a few %)
+        if err < 0.06 and abs(u.young / young - 1) < 0.06:
             break
         # (1) moduli
         se = young / u.young if u.young > 0 and math.isfinite(u.young) else 1.0
-        # (2) ratio: secant in log(q) on log(UCS/BTS) using the last two iterations, else a
-        # default sensitivity d log(ratio) / d log(q) = 0.5
+        # (2) ratio knob: q while beta = 1 and q is inside its bounds, else beta (q at its bound);
+        # secant in log space on the last two iterations that moved the same knob, else the
+        # default sensitivity
         q = mat.bond_cohesion / mat.bond_tensile_strength
-        r = u.strength / b.strength
-        slope = 0.5
-        if len(its) >= 2:
-            p = its[-2]
-            q0 = p["bond_cohesion"] / p["bond_tensile_strength"]
-            r0 = p["ucs"] / p["bts"]
-            if abs(math.log(q / q0)) > 1e-3 and r0 > 0 and p["moment_contribution"] == mat.moment_contribution:
-                s = math.log(r / r0) / math.log(q / q0)
-                if 0.05 < s < 3:
-                    slope = s
-        q_new = q * math.exp(math.log(target_ratio / r) / slope)
         beta = mat.moment_contribution
-        if q_new > Q_BOUNDS[1] and r < target_ratio:
-            # the cohesion alone cannot lift UCS/BTS further: lower the moment contribution (bonds
-            # that fail less by bending under compression raise UCS much more than BTS)
-            beta = max(0.05, 0.4 * beta)
+        r = u.strength / b.strength
+        beta_phase = beta < BETA_BOUNDS[1] or (q >= Q_BOUNDS[1] * 0.999 and r < target_ratio)
+        p = its[-2] if len(its) >= 2 else None
+        if beta_phase:
+            slope = SLOPE_BETA
+            if p is not None and p["ucs"] > 0:
+                b0 = p["moment_contribution"]
+                q0 = p["bond_cohesion"] / p["bond_tensile_strength"]
+                if abs(math.log(beta / b0)) > 1e-3 and abs(math.log(q / q0)) < 1e-3:
+                    sl = math.log(r / (p["ucs"] / p["bts"])) / math.log(beta / b0)
+                    if -3 < sl < -0.1:
+                        slope = sl
+            beta_new = min(max(beta * math.exp(math.log(target_ratio / r) / slope), BETA_BOUNDS[0]),
+                           BETA_BOUNDS[1])
+            q_new = q
+            if beta_new >= BETA_BOUNDS[1] and r > target_ratio:
+                # back to the q knob
+                q_new = q * math.exp(math.log(target_ratio / r) / 0.5)
+        else:
+            slope = 0.5
+            if p is not None:
+                q0 = p["bond_cohesion"] / p["bond_tensile_strength"]
+                r0 = p["ucs"] / p["bts"]
+                if abs(math.log(q / q0)) > 1e-3 and r0 > 0 and p["moment_contribution"] == beta:
+                    sl = math.log(r / r0) / math.log(q / q0)
+                    if 0.05 < sl < 3:
+                        slope = sl
+            q_new = q * math.exp(math.log(target_ratio / r) / slope)
+            beta_new = beta
+            if q_new > Q_BOUNDS[1] and r < target_ratio:
+                # the cohesion alone cannot lift UCS/BTS further: start on the moment contribution
+                beta_new = min(max((target_ratio / r) ** (1.0 / SLOPE_BETA), BETA_BOUNDS[0]), BETA_BOUNDS[1])
         q_new = min(max(q_new, Q_BOUNDS[0]), Q_BOUNDS[1])
-        # (3) strength level: BTS is governed mostly by sigma_b; keep the predicted BTS on target
-        ratio_gain = (q_new / q) ** 0.0
-        st = mat.bond_tensile_strength * bts / b.strength / ratio_gain
+        # (3) strength level: BTS is governed mostly by sigma_b (and rises as beta falls); keep the
+        # predicted BTS on target
+        st = mat.bond_tensile_strength * bts / b.strength * (beta_new / beta) ** (-BTS_SLOPE_BETA)
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
-                      bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta)
+                      bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta_new)
     err, mat_best, ach = best
     notes = []
     r_best = ach["ucs"] / ach["bts"]
     if abs(r_best / target_ratio - 1) > TOLERANCE:
         notes.append("target UCS/BTS %.2f not reached: closest %.2f (sphere bonded models saturate in "
-                     "UCS/BTS; c_b/sigma_b searched in %s)" % (target_ratio, r_best, Q_BOUNDS))
+                     "UCS/BTS; interaction range %.2f, c_b/sigma_b searched in %s, moment contribution in %s)"
+                     % (target_ratio, r_best, mat_best.bond_range, Q_BOUNDS, BETA_BOUNDS))
     if err > TOLERANCE:
         notes.append("UCS/BTS misfit after %d iterations: max relative error %.1f %%" % (len(its), 100 * err))
     return Calibration(material=mat_best, achieved=ach, iterations=its, notes="; ".join(notes),

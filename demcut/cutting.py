@@ -49,12 +49,16 @@ def _fix_layer(sim, mask):
 
 
 def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, out_dir, progress,
-           record_every, vtk_at, hist, meta, t_prev):
+           record_every, vtk_at, hist, meta, t_prev, chip_volume=None, after_chip=0.0):
+    """Run to total_steps in chunks. With chip_volume (indentation): stop `after_chip` of pick travel
+    after the first detached body of at least chip_volume bulk volume (the first chip) appears."""
     t0 = time.time()
     solid = 4.0 / 3.0 * np.pi * sim.rad ** 3
     out = Path(out_dir) if out_dir else None
     interrupted = False
     chunk_no = len(hist["displacement"])
+    loose0 = np.zeros(sim.n, bool)
+    loose0[np.asarray(meta.get("loose0", []), np.int64)] = True
     try:
         while sim.step < total_steps:
             n = min(record_every, total_steps - sim.step)
@@ -67,6 +71,14 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 det, lab = detached_mask(sim.n, bi, bj, base_mask)
                 vol = solid[det].sum() / (1 - porosity) - meta["volume_baseline"]
                 meta["volume"] = max(meta["volume"], vol)
+                if chip_volume is not None and meta.get("chip_at") is None and det.any():
+                    # largest detached body that was not already loose before the pick moved
+                    fresh = det & ~loose0
+                    if fresh.any():
+                        big = np.bincount(lab[fresh], weights=solid[fresh]).max() / (1 - porosity)
+                        if big >= chip_volume:
+                            meta["chip_at"] = disp_of()
+                            meta["chip_volume"] = float(big)
             d = disp_of()
             hist["displacement"].append(d); hist["fc"].append(fc); hist["fn"].append(fn)
             hist["fs"].append(fs); hist["vol"].append(meta["volume"])
@@ -78,6 +90,8 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 meta["vtk_done"] += 1
             if progress is not None:
                 progress(sim.step, total_steps, d, fc, t_prev + time.time() - t0)
+            if meta.get("chip_at") is not None and d >= meta["chip_at"] + after_chip:
+                break
     except KeyboardInterrupt:
         interrupted = True
         if out is not None:
@@ -119,6 +133,7 @@ def _resume_or_baseline(sim, out_dir, resume, base, porosity, hist, meta):
     bi, bj = sim.intact_bonds()
     det, _ = detached_mask(sim.n, bi, bj, base)
     meta["volume_baseline"] = float((4 / 3 * np.pi * sim.rad[det] ** 3).sum() / (1 - porosity))
+    meta["loose0"] = np.nonzero(det)[0].tolist()
     return hist, meta, 0.0
 
 
@@ -227,8 +242,10 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
     interrupted, wall = _drive(sim, kind="indent", total_steps=total, disp_of=disp, force_of=forces,
                                base_mask=base, porosity=pk.porosity, out_dir=out_dir, progress=progress,
                                record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
-                               t_prev=t_prev)
+                               t_prev=t_prev, chip_volume=setup.chip_volume if setup.stop_at_chip else None,
+                               after_chip=setup.after_chip)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
+            "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"),
             "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),
             "setup": asdict(setup), "material": asdict(material)}
     return _result(sim, hist, meta, wall, interrupted, info, out_dir)

@@ -60,6 +60,14 @@ class IndentationSetup:
     dt_safety: float = 0.25
     record_every: int = 200            # steps per recorded sample (one compiled chunk)
     vtk_snapshots: int = 4
+    # The test ends at the first chip, as in the lab (single cycle to first chip): a chip is a body
+    # detached from the block of at least chip_volume bulk volume (0.05 cm3: crushed grains under the
+    # tip are single particles or small clusters, far below it; a chip from 9 mm off the edge is of
+    # order cm3). The run goes on `after_chip` of travel so the force drop is on record, then stops;
+    # the force maximum before it is fmax. Without a chip by max_depth it stops there.
+    stop_at_chip: bool = True
+    chip_volume: float = 0.05e-6
+    after_chip: float = 0.2e-3
 
 
 @dataclass(frozen=True)
