@@ -95,12 +95,18 @@ def fbar_max(force, drop_fraction=0.3):
     return float(f[cyc.peaks].mean()), cyc
 
 
-def indentation_fmax(force, drop_fraction=0.3):
+def indentation_fmax(force, drop_fraction=0.3, chip_index=None):
     """Largest force before the first major drop (first chip); the whole maximum if no chip separated.
+    A solver that sees the chip separate (a detached body) may pass the index of that sample: fmax is
+    then the largest force up to it (the definition; the force drop is the lab's proxy for it, which
+    at coarse resolution also fires when a single grain under the tip crushes).
 
     Returns (fmax, index of the peak, chipped flag).
     """
     f = np.asarray(force, dtype=float)
+    if chip_index is not None and 0 <= chip_index < f.size:
+        i = int(np.argmax(f[:chip_index + 1]))
+        return float(f[i]), i, True
     cyc = detect_cycles(f, drop_fraction)
     if cyc.count:
         i = int(cyc.peaks[0])
@@ -145,7 +151,9 @@ def summarize_linear_cut(history, steady_from, drop_fraction=0.3, energy_transfe
 def summarize_indentation(history, drop_fraction=0.3):
     d = np.asarray(history.displacement, dtype=float)
     fa = np.asarray(history.force_cutting, dtype=float)
-    fmax, i, chipped = indentation_fmax(fa, drop_fraction)
+    chip_at = (getattr(history, "info", None) or {}).get("chip_at")
+    chip_index = int(np.searchsorted(d, chip_at, side="right") - 1) if chip_at is not None and d.size else None
+    fmax, i, chipped = indentation_fmax(fa, drop_fraction, chip_index)
     volume = float(np.asarray(history.cut_volume, dtype=float)[-1]) if d.size else 0.0
     depth = float(d[i]) if i >= 0 else math.nan
     work = float(np.trapezoid(fa, d)) if d.size > 1 else 0.0

@@ -46,3 +46,11 @@ def test_indentation_without_chip_reports_max():
     f = np.linspace(0, 1000, 100)
     fmax, i, chipped = indentation_fmax(f)
     assert not chipped and fmax == 1000.0
+
+
+def test_indentation_fmax_at_the_solver_reported_chip():
+    # the chip separates at index 6: with the solver's chip index fmax is the largest force up to it
+    # (not the later, larger one, and not an earlier dip's peak)
+    f = np.array([0.0, 1.0, 1.2, 0.7, 1.5, 2.0, 2.4, 0.5, 3.0])
+    fmax, i, chipped = indentation_fmax(f, chip_index=6)
+    assert (fmax, i, chipped) == (2.4, 6, True)

@@ -119,10 +119,26 @@ def test_mirrored_packing_flips_side_force():
 
 @pytest.mark.slow
 def test_symmetric_cut_side_force_coarse():
-    # 1 mm particles, the full 20 mm: mean side force within 10 % of the mean cutting force
-    r = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=1e-3))
-    eng = r.displacement > 3e-3
-    assert abs(r.force_side[eng].mean()) < 0.10 * r.force_cutting[eng].mean()
+    # A symmetric cut's expected side force is 0: the packings are statistically mirror-symmetric, so
+    # a packing and its mirror image are equally likely and their mean is an unbiased (antithetic)
+    # estimate of it. Fracture is chaotic, so the mirrored run is not the exact mirror and the pair
+    # mean is not 0 by construction: it fails if the kernels or the set-up favour one side. 1 mm
+    # particles, the full 20 mm, mass scaling 16 (kinetic < 1 % of the work): pair mean within 5 % of
+    # the mean cutting force (a single run gave 10.6 % at this resolution).
+    import demcut.cutting as C
+    st = LinearCutSetup(resolution=1e-3, mass_scaling=16.0)
+    a = run_linear_cut(MAT, Pick(), st)
+    orig = C.get_packing
+    C.get_packing = _mirrored_packing(orig)
+    try:
+        b = run_linear_cut(MAT, Pick(), st)
+    finally:
+        C.get_packing = orig
+    eng = a.displacement > 3e-3
+    side = 0.5 * (a.force_side[eng].mean() + b.force_side[eng].mean())
+    fc = 0.5 * (a.force_cutting[eng].mean() + b.force_cutting[eng].mean())
+    print("side", a.force_side[eng].mean(), b.force_side[eng].mean(), "fc", fc)
+    assert abs(side) < 0.05 * fc
 
 
 def test_same_seed_same_result():
@@ -179,3 +195,18 @@ def test_sneddon_cone_fine():
     assert 1.8 < expo < 2.2, expo
     assert 0.8 < F[k] / sneddon < 1.6, F[k] / sneddon
     assert abs(r.info["energy"]["relative_error"]) < 0.02
+
+
+def test_indentation_stops_at_first_chip():
+    # Single cycle to the first chip, as in the lab: the run ends `after_chip` of travel after the
+    # first detached body of >= chip_volume appears (or at max_depth without one), so the curve's
+    # maximum is the peak before the first chip. 2 mm grains, layer b (Table 5), 2 mm max depth:
+    # this packing chips before 2 mm (a loose grain or crushed cluster is far below 0.05 cm3).
+    st = IndentationSetup(resolution=2e-3, max_depth=2.5e-3, record_every=200)
+    r = run_indentation(MAT, Pick(), st)
+    chip = r.info["chip_at"]
+    assert chip is not None and r.info["chip_volume"] >= st.chip_volume
+    # stopped within after_chip + one fragment interval (5 chunks) of the chip
+    step_travel = st.velocity * r.info["dt"] * st.record_every * 5
+    assert chip <= r.displacement[-1] <= chip + st.after_chip + step_travel + 1e-9
+    assert np.all(np.diff(r.cut_volume) >= 0)
