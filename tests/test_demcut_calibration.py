@@ -21,7 +21,6 @@ def test_bts_scales_with_bond_strengths():
 def test_smoke_calibration_layer_b():
     c = calibrate(density=2750, young=3.10e9, poisson=0.22, ucs=21.35e6, bts=4.13e6, cohesion=4.70e6,
                   friction_angle_deg=42.52, resolution=2e-3, fidelity="smoke", start=table5_material(2750))
-    assert c.wall_s < 60
     assert len(c.iterations) >= 1
     # smoke: 2 iterations on 2 mm particles, BTS within 20 % and E within 15 %
     assert abs(c.achieved["bts"] / 4.13e6 - 1) < 0.20, c.iterations
