@@ -95,14 +95,18 @@ def fbar_max(force, drop_fraction=0.3):
     return float(f[cyc.peaks].mean()), cyc
 
 
-def indentation_fmax(force, drop_fraction=0.3, chip_volume=None, min_chip_volume=0.0):
+def indentation_fmax(force, drop_fraction=0.3, chip_volume=None, min_chip_volume=0.0, chip_index=None,
+                     solver_sees_chips=False):
     """Largest force before the first chip; the whole maximum if no chip separated.
 
-    With `chip_volume` (the solver's detached-chip volume per sample) the first chip is the first sample
-    where it has grown by at least `min_chip_volume` (and by something), and F-max is the largest force up
-    to it: a force drop alone may be crushing under the tip, which a chip criterion must not read as a chip.
-    Without it, the first major force drop (detect_cycles) stands for the chip.
-    Returns (fmax, index of the peak, chipped flag).
+    The first chip, in order of preference:
+    - `chip_volume` (the solver's detached-chip volume per sample): the first sample where it has grown by
+      at least `min_chip_volume` (and by something);
+    - `chip_index`: the sample at which the solver saw the chip separate (a detached body); with
+      `solver_sees_chips` and no index, the solver saw no chip;
+    - otherwise the first major force drop (detect_cycles), the lab's proxy, which at coarse resolution
+      also fires when the rock under the tip crushes.
+    F-max is the largest force up to the first chip. Returns (fmax, index of the peak, chipped flag).
     """
     f = np.asarray(force, dtype=float)
     if f.size == 0:
@@ -110,9 +114,12 @@ def indentation_fmax(force, drop_fraction=0.3, chip_volume=None, min_chip_volume
     if chip_volume is not None:
         grown = np.asarray(chip_volume, dtype=float) - float(np.asarray(chip_volume, dtype=float)[0])
         chip = np.nonzero((grown >= min_chip_volume) & (grown > 0.0))[0]
-        if chip.size:
-            i = int(np.argmax(f[:chip[0] + 1]))
-            return float(f[i]), i, True
+        chip_index = int(chip[0]) if chip.size else None
+        solver_sees_chips = True
+    if chip_index is not None and 0 <= chip_index < f.size:
+        i = int(np.argmax(f[:chip_index + 1]))
+        return float(f[i]), i, True
+    if solver_sees_chips:
         i = int(np.argmax(f))
         return float(f[i]), i, False
     cyc = detect_cycles(f, drop_fraction)
@@ -161,7 +168,11 @@ def summarize_indentation(history, drop_fraction=0.3, min_chip_volume=0.0):
     d = np.asarray(history.displacement, dtype=float)
     fa = np.asarray(history.force_cutting, dtype=float)
     chips = getattr(history, "chip_volume", None)
-    fmax, i, chipped = indentation_fmax(fa, drop_fraction, chips, min_chip_volume)
+    info = getattr(history, "info", None) or {}
+    chip_at = info.get("chip_at")
+    chip_index = int(np.searchsorted(d, chip_at, side="right") - 1) if chip_at is not None and d.size else None
+    fmax, i, chipped = indentation_fmax(fa, drop_fraction, chips, min_chip_volume, chip_index, "chip_at" in info)
+    rule = "chip volume" if chips is not None else "solver chip" if "chip_at" in info else "force drop"
     volume = float(np.asarray(history.cut_volume, dtype=float)[-1]) if d.size else 0.0
     depth = float(d[i]) if i >= 0 else math.nan
     work = float(np.trapezoid(fa, d)) if d.size > 1 else 0.0
@@ -173,7 +184,7 @@ def summarize_indentation(history, drop_fraction=0.3, min_chip_volume=0.0):
         "fnormal_mean_kn": mean_over(d, history.force_normal) / units.KN,
         "fside_mean_kn": mean_over(d, history.force_side) / units.KN,
         "chipped": bool(chipped),
-        "chip_rule": "chip volume" if chips is not None else "force drop",
+        "chip_rule": rule,
         "depth_at_fmax_mm": depth / units.MM,
         "volume_cm3": volume / units.CM3,
         "se_kwh_m3": se,                # indentation: work / chip volume (no Eq. 5 travel)

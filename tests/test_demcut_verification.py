@@ -84,37 +84,61 @@ def test_cut_volume_monotone_and_cutting_resists(smoke_cut):
     assert np.all(np.diff(r.cut_volume) >= 0)
 
 
-def test_mirrored_packing_flips_side_force(smoke_cut):
-    # At 2 mm particles and 2 mm depth a single run's side force is up to ~30 % of Fc (a few grains
-    # decide it), so CI checks the symmetry itself: mirroring the packing in y must flip the sign of
-    # the mean side force (a sign/chirality bug in the kernels would not). The magnitude check is
-    # the slow test below.
-    import demcut.cutting as C
+def _mirrored_packing(orig):
     from demcut.packing import Packing
-    orig = C.get_packing
 
     def mirrored(spec):
         p = orig(spec)
         pos = p.pos.copy()
         pos[:, 1] = spec.box[1] - pos[:, 1]
         return Packing(pos, p.radius, p.box, p.porosity, spec)
-    C.get_packing = mirrored
+    return mirrored
+
+
+def test_mirrored_packing_flips_side_force():
+    # Chirality of the kernels (torques, shear history rotation, pick contact): mirroring the packing
+    # in y must flip the side force and keep the other two. With fracture a cut is chaotic (rounding
+    # differences from another summation order grow until the crack pattern differs), so this is
+    # checked on the elastic cut (bonds unbreakable), where the mirrored run stays the mirror image:
+    # 1e-3 of the cutting force allows rounding-level drift, a sign error would give O(1).
+    import demcut.cutting as C
+    st = LinearCutSetup(resolution=2e-3, travel=2e-3, record_every=500)
+    a = run_linear_cut(MAT, Pick(), st, elastic=True)
+    orig = C.get_packing
+    C.get_packing = _mirrored_packing(orig)
     try:
-        m = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=2e-3, travel=6e-3, record_every=500))
+        b = run_linear_cut(MAT, Pick(), st, elastic=True)
     finally:
         C.get_packing = orig
-    eng = smoke_cut.displacement > 2e-3
-    a, b = smoke_cut.force_side[eng].mean(), m.force_side[eng].mean()
-    assert a * b < 0
-    assert abs(a) < 0.4 * smoke_cut.force_cutting[eng].mean()
+    scale = np.abs(a.force_cutting).max()
+    assert np.abs(a.force_side).max() > 1e-3 * scale      # there is a side force to flip
+    np.testing.assert_allclose(b.force_side, -a.force_side, atol=1e-3 * scale)
+    np.testing.assert_allclose(b.force_cutting, a.force_cutting, atol=1e-3 * scale)
+    np.testing.assert_allclose(b.force_normal, a.force_normal, atol=1e-3 * scale)
 
 
 @pytest.mark.slow
 def test_symmetric_cut_side_force_coarse():
-    # 1 mm particles, the full 20 mm: mean side force within 10 % of the mean cutting force
-    r = run_linear_cut(MAT, Pick(), LinearCutSetup(resolution=1e-3))
-    eng = r.displacement > 3e-3
-    assert abs(r.force_side[eng].mean()) < 0.10 * r.force_cutting[eng].mean()
+    # A symmetric cut's expected side force is 0: the packings are statistically mirror-symmetric, so
+    # a packing and its mirror image are equally likely and their mean is an unbiased (antithetic)
+    # estimate of it. Fracture is chaotic, so the mirrored run is not the exact mirror and the pair
+    # mean is not 0 by construction: it fails if the kernels or the set-up favour one side. 1 mm
+    # particles, the full 20 mm, mass scaling 16 (kinetic < 1 % of the work): pair mean within 5 % of
+    # the mean cutting force (a single run gave 10.6 % at this resolution).
+    import demcut.cutting as C
+    st = LinearCutSetup(resolution=1e-3, mass_scaling=16.0)
+    a = run_linear_cut(MAT, Pick(), st)
+    orig = C.get_packing
+    C.get_packing = _mirrored_packing(orig)
+    try:
+        b = run_linear_cut(MAT, Pick(), st)
+    finally:
+        C.get_packing = orig
+    eng = a.displacement > 3e-3
+    side = 0.5 * (a.force_side[eng].mean() + b.force_side[eng].mean())
+    fc = 0.5 * (a.force_cutting[eng].mean() + b.force_cutting[eng].mean())
+    print("side", a.force_side[eng].mean(), b.force_side[eng].mean(), "fc", fc)
+    assert abs(side) < 0.05 * fc
 
 
 def test_same_seed_same_result():
@@ -171,3 +195,18 @@ def test_sneddon_cone_fine():
     assert 1.8 < expo < 2.2, expo
     assert 0.8 < F[k] / sneddon < 1.6, F[k] / sneddon
     assert abs(r.info["energy"]["relative_error"]) < 0.02
+
+
+def test_indentation_stops_at_first_chip():
+    # Single cycle to the first chip, as in the lab: the run ends `after_chip` of travel after the
+    # first detached body of >= chip_volume appears (or at max_depth without one), so the curve's
+    # maximum is the peak before the first chip. 2 mm grains, layer b (Table 5), 2 mm max depth:
+    # this packing chips before 2 mm (a loose grain or crushed cluster is far below 0.05 cm3).
+    st = IndentationSetup(resolution=2e-3, max_depth=2.5e-3, record_every=200)
+    r = run_indentation(MAT, Pick(), st)
+    chip = r.info["chip_at"]
+    assert chip is not None and r.info["chip_volume"] >= st.chip_volume
+    # stopped within after_chip + one fragment interval (5 chunks) of the chip
+    step_travel = st.velocity * r.info["dt"] * st.record_every * 5
+    assert chip <= r.displacement[-1] <= chip + st.after_chip + step_travel + 1e-9
+    assert np.all(np.diff(r.cut_volume) >= 0)
