@@ -184,7 +184,7 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0):
     res = cfg["resolution_mm"] * units.MM
     if test == "indentation":
         extras = {}
-        if "min_chip_volume_mm3" in cfg and _has_field(solver.IndentationSetup, "min_chip_volume"):
+        if _has_field(solver.IndentationSetup, "min_chip_volume"):
             extras["min_chip_volume"] = cfg["min_chip_volume_mm3"] * units.MM3
         setup = solver.IndentationSetup(specimen_size=tuple(x * units.MM for x in cfg["specimen_mm"]),
                                         edge_distance=cfg["edge_distance_mm"] * units.MM,
@@ -239,8 +239,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     printer.done()
     rh = study.setups["roadheader"]
     if test == "indentation":
-        min_chip = cfg.get("min_chip_volume_mm3", 0.0) * units.MM3
-        metrics = summarize_indentation(result, cfg["drop_fraction"], min_chip)
+        metrics = summarize_indentation(result, cfg["drop_fraction"], cfg["min_chip_volume_mm3"] * units.MM3)
     else:
         metrics = summarize_linear_cut(result, cfg["steady_from_mm"] * units.MM, cfg["drop_fraction"],
                                        rh["energy_transfer_ratio"], rh["cutting_power_kw"])
