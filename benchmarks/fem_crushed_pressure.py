@@ -17,14 +17,13 @@ import femcut                                                       # noqa: E402
 from compare import units                                           # noqa: E402
 from compare.case import load_study                                 # noqa: E402
 from compare.metrics import summarize_indentation, summarize_linear_cut  # noqa: E402
-from compare.runner import build_inputs, cached_calibration, calibrate_layer  # noqa: E402
+from compare.runner import build_inputs, calibration          # noqa: E402
 
 
 def main():
     travel = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
     study = load_study(HERE.parent / "cases" / "chuanyandong")
-    cached = cached_calibration(study, "b", "fem", "coarse", 0)
-    base = cached[1] if cached else calibrate_layer(study, "b", "fem", "coarse", log=lambda *a: None)[1]
+    base = calibration(study, "b", "fem", "coarse", log=lambda *a: None)[1]
     out = {"travel_mm": travel, "runs": []}
     for keeps in (False, True):
         mat = dataclasses.replace(base, crushed_keeps_pressure=keeps)

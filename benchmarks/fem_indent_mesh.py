@@ -17,15 +17,14 @@ import femcut                                                       # noqa: E402
 from compare import units                                           # noqa: E402
 from compare.case import load_study                                 # noqa: E402
 from compare.metrics import summarize_indentation                   # noqa: E402
-from compare.runner import build_inputs, cached_calibration, calibrate_layer  # noqa: E402
+from compare.runner import build_inputs, calibration          # noqa: E402
 
 
 def main():
     layer = sys.argv[1] if len(sys.argv) > 1 else "b"
     sizes = [float(x) for x in (sys.argv[2] if len(sys.argv) > 2 else "1.5,1.0,0.75").split(",")]
     study = load_study(HERE.parent / "cases" / "chuanyandong")
-    cached = cached_calibration(study, layer, "fem", "coarse", 0)
-    material = cached[1] if cached else calibrate_layer(study, layer, "fem", "coarse", log=lambda *a: None)[1]
+    material = calibration(study, layer, "fem", "coarse", log=lambda *a: None)[1]
     pick, setup, cfg = build_inputs(study, femcut, "indentation", "coarse")
     out = {"layer": layer, "runs": []}
     for h in sizes:

@@ -171,6 +171,15 @@ def cached_calibration(study, layer, method, fidelity, seed, out_dir=None):
     return None
 
 
+def calibration(study, layer, method, fidelity, seed=0, out_dir=None, log=print):
+    """(calibration data, Material): the cached calibration for these settings, or a new one."""
+    cached = cached_calibration(study, layer, method, fidelity, seed, out_dir)
+    if cached is not None:
+        return cached
+    log(f"no calibration cached for {method} / {layer} / {fidelity} / seed {seed}: calibrating first")
+    return calibrate_layer(study, layer, method, fidelity, out_dir, seed, log)
+
+
 def _tuples(d):
     return {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
 
@@ -224,14 +233,9 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     if resume and not (out_dir / "checkpoint.npz").is_file():
         raise RockcutError(f"--resume: no checkpoint.npz in {out_dir} to resume from")
     out_dir.mkdir(parents=True, exist_ok=True)
-    cached = cached_calibration(study, layer, method, fidelity, seed, out_dir)
-    if cached is None:
-        log(f"no calibration cached for {method} / {layer} / {fidelity} / seed {seed}: calibrating first")
-        cal_data, material = calibrate_layer(study, layer, method, fidelity, out_dir, seed, log)
-    else:
-        cal_data, material = cached
-        if not (out_dir / "calibration.json").is_file():
-            write_json(out_dir / "calibration.json", cal_data)
+    cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
+    if not (out_dir / "calibration.json").is_file():
+        write_json(out_dir / "calibration.json", cal_data)
     pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed)
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
