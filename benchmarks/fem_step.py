@@ -1,9 +1,10 @@
-"""Time femcut's explicit step on a 100k-tet mesh: (a) elastic internal force step, (b) full step with
-damage, erosion bookkeeping and contact, (c) one scipy CSR stiffness matvec; at 1 and 2 threads.
+"""Time femcut's explicit step on a 100k-tet mesh: (a) the elastic internal-force computation, (b) the full
+step with damage, erosion bookkeeping and contact, (c) one scipy CSR stiffness matvec; at 1 and 2 threads.
 
-(a) and (b) are whole time steps through `Simulation.run_chunk` (element loop, per-thread buffers and their
-sum, contact, integration), (a) with damage switched off. "elastic_forces" is the elastic element loop
-alone, the like-for-like comparison with the CSR product K u (which does no time integration).
+(a) "elastic" is the element loop of one step with damage switched off: strains, stresses and nodal forces
+into the per-thread buffers, the like-for-like of the CSR product K u (which also only computes forces).
+"elastic_step" is the whole elastic time step through `Simulation.run_chunk` (element loop, sum of the
+buffers, contact, damped integration), reported beside it. (b) "full" is the whole time step with damage on.
 
 (b) is timed on two loaded states of the same block:
 - "cut" (the one reported as "full"): what a linear cut leaves behind. An eroded groove 4 mm wide and 2 mm
@@ -44,7 +45,7 @@ from femcut.mesh import box
 from femcut.simulation import Simulation
 
 STEPS = 100
-ROUNDS = 5
+ROUNDS = 9
 L, D = 0.026, 0.025  # block 26 x 26 x 25 mm, 1 mm cells
 
 
@@ -202,12 +203,13 @@ def main():
            "load_before": os.getloadavg()}
     for n in (1, 2):
         numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
-        sims = {"elastic": cut_sim(disc, True), "full": cut_sim(disc, False), "uniform": uniform_sim(disc, False)}
+        sims = {"elastic_step": cut_sim(disc, True), "full": cut_sim(disc, False),
+                "uniform": uniform_sim(disc, False)}
         for s in sims.values():
             s.run_chunk(5, 5)  # compile / warm
         frac = {key: damaged_fraction(s) for key, s in sims.items()}
         eroded = float(np.mean(sims["full"].alive != 1))
-        best = {key: math.inf for key in ("elastic", "elastic_forces", "full", "uniform", "csr")}
+        best = {key: math.inf for key in ("elastic", "elastic_step", "full", "uniform", "csr")}
         best_cpu = dict(best)
 
         def keep(key, tc):
@@ -217,7 +219,7 @@ def main():
         for _ in range(ROUNDS):  # interleaved rounds, best of each
             for key, s in sims.items():
                 keep(key, chunk_time(s))
-            keep("elastic_forces", elastic_force_time(sims["elastic"]))
+            keep("elastic", elastic_force_time(sims["elastic_step"]))
             keep("csr", csr_time(k, uk))
         rate = {key: ne * STEPS / t for key, t in best.items()}
         cpu_rate = {key: ne * STEPS / t for key, t in best_cpu.items()} if n == 1 else None
@@ -225,23 +227,24 @@ def main():
         rec = {**rate, "damaged_fraction": frac["full"], "eroded_fraction": eroded,
                "damaged_fraction_uniform": frac["uniform"], "full_over_elastic_cost": rate["elastic"] / rate["full"],
                "elastic_over_csr_cost": rate["csr"] / rate["elastic"],
-               "elastic_forces_over_csr_cost": rate["csr"] / rate["elastic_forces"],
+               "elastic_step_over_csr_cost": rate["csr"] / rate["elastic_step"],
+               "full_over_elastic_step_cost": rate["elastic_step"] / rate["full"],
                "uniform_over_elastic_cost": rate["elastic"] / rate["uniform"], "pieces_s_per_step": prof,
                "cpu_rates": cpu_rate, "load": os.getloadavg()}
         out["threads"][str(n)] = rec
         m = 1e6
-        print(f"{n} thread(s): elastic step {rate['elastic'] / m:.1f} M el-steps/s (forces only "
-              f"{rate['elastic_forces'] / m:.1f}), full {rate['full'] / m:.1f} ({frac['full']:.1%} damaged, "
-              f"{eroded:.1%} eroded), csr {rate['csr'] / m:.1f}")
-        print(f"    full/elastic cost {rec['full_over_elastic_cost']:.2f}x (goal <= 2), elastic/csr cost "
-              f"{rec['elastic_over_csr_cost']:.2f}x, forces-only/csr {rec['elastic_forces_over_csr_cost']:.2f}x "
-              f"(goal <= 1.5); uniform state ({frac['uniform']:.0%} damaged) {rate['uniform'] / m:.1f} M/s = "
-              f"{rec['uniform_over_elastic_cost']:.2f}x elastic")
+        print(f"{n} thread(s), M element-steps/s: (a) elastic internal force {rate['elastic'] / m:.1f} (whole elastic "
+              f"step {rate['elastic_step'] / m:.1f}), (b) full step {rate['full'] / m:.1f} ({frac['full']:.1%} "
+              f"damaged, {eroded:.1%} eroded), (c) csr {rate['csr'] / m:.1f}")
+        print(f"    (b)/(a) cost {rec['full_over_elastic_cost']:.2f}x (goal <= 2), (a)/(c) cost "
+              f"{rec['elastic_over_csr_cost']:.2f}x (goal <= 1.5); whole elastic step/csr "
+              f"{rec['elastic_step_over_csr_cost']:.2f}x, full/whole elastic step "
+              f"{rec['full_over_elastic_step_cost']:.2f}x; uniform state ({frac['uniform']:.0%} damaged) "
+              f"{rate['uniform'] / m:.1f} M/s = {rec['uniform_over_elastic_cost']:.2f}x (a)")
         if cpu_rate:
-            print(f"    by CPU time: elastic {cpu_rate['elastic'] / m:.1f} (forces only {cpu_rate['elastic_forces'] / m:.1f}),"
-                  f" full {cpu_rate['full'] / m:.1f}, csr {cpu_rate['csr'] / m:.1f}; full/elastic "
-                  f"{cpu_rate['elastic'] / cpu_rate['full']:.2f}x, elastic/csr {cpu_rate['csr'] / cpu_rate['elastic']:.2f}x, "
-                  f"forces-only/csr {cpu_rate['csr'] / cpu_rate['elastic_forces']:.2f}x")
+            print(f"    by CPU time: (a) {cpu_rate['elastic'] / m:.1f}, whole elastic step {cpu_rate['elastic_step'] / m:.1f},"
+                  f" (b) {cpu_rate['full'] / m:.1f}, (c) {cpu_rate['csr'] / m:.1f}; (b)/(a) "
+                  f"{cpu_rate['elastic'] / cpu_rate['full']:.2f}x, (a)/(c) {cpu_rate['csr'] / cpu_rate['elastic']:.2f}x")
         print("    pieces [ms/step]: " + ", ".join(f"{key} {v * 1e3:.3f}" for key, v in prof.items()
                                                   if key != "n_candidates")
               + f" ({prof['n_candidates']} contact candidates); load {rec['load'][0]:.2f}")

@@ -10,10 +10,12 @@ thread's private force buffer only has to be cleared and summed over that range 
 grid from `MeshTet.init_tensor` lists its tets type by type, i.e. it sweeps the whole grid six times per step.
 Everything downstream (setups, output, fragments) reads `points` and `conn` of the renumbered mesh.
 
-The kernels read compact copies: `kconn` (Ne, 4) int32 and `kgrad` (Ne, 9) = grad N_1, N_2, N_3 (72 B per
+The kernels read compact copies: `kconn` (Ne, 4) uint32 and `kgrad` (Ne, 9) = grad N_1, N_2, N_3 (72 B per
 element instead of 96 B + 32 B). grad N_0 = -(grad N_1 + grad N_2 + grad N_3), so the strain is built from
 the relative displacements u_a - u_0 and the force on vertex 0 is minus the sum of the other three (equal
-to skfem's own grad N_0 to round-off).
+to skfem's own grad N_0 to round-off). `kconn` is unsigned because numba wraps negative indices: with a
+signed index every one of the 24 nodal loads and stores of an element carries a sign test, and the elastic
+element loop was 1.2x slower with int32 (1.89 against 1.53 ms per step on the benchmark's 101,400 tets).
 """
 from __future__ import annotations
 
@@ -42,7 +44,7 @@ class Discretisation:
     node_ptr: np.ndarray    # CSR node -> (element, local vertex)
     node_elem: np.ndarray
     node_local: np.ndarray
-    kconn: np.ndarray = None  # (Ne, 4) int32: conn for the kernels
+    kconn: np.ndarray = None  # (Ne, 4) uint32: conn for the kernels
     kgrad: np.ndarray = None  # (Ne, 9) grad N_1..N_3 for the kernels
 
     @property
@@ -98,4 +100,4 @@ def discretise(mesh: MeshTet, renumber: bool = True) -> Discretisation:
     return Discretisation(mesh=mesh, conn=conn, grad=grad, vol=vol, band=band,
                           altitude=altitude, volume_mass=volume_mass, node_ptr=node_ptr,
                           node_elem=(order // 4).astype(np.int64), node_local=(order % 4).astype(np.int64),
-                          kconn=conn.astype(np.int32), kgrad=np.ascontiguousarray(grad[:, 1:, :].reshape(-1, 9)))
+                          kconn=conn.astype(np.uint32), kgrad=np.ascontiguousarray(grad[:, 1:, :].reshape(-1, 9)))

@@ -41,15 +41,8 @@ NODE_CHUNK = 2048  # nodes per chunk of the integration loop (chunks are schedul
 
 
 @njit(inline="always", cache=True, fastmath=FM)
-def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
-    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e.
-
-    Returns (new tensile cracks, new shear cracks, eroded 0/1).
-
-    Fast path: an undamaged element whose stress bounds stay below both damage histories and whose
-    displacement gradient is far from the strain limit and from inversion has the elastic stress; the
-    damage update (eigenvalues, softening, stress split) runs only where something can change, with the
-    same bounds `update_stress` uses (compared squared, without square roots)."""
+def displacement_gradient(e, u, kconn, kgrad):
+    """H = grad u of element e, row by row, from u_a - u_0 and grad N_1..N_3."""
     i0, i1, i2, i3 = kconn[e, 0], kconn[e, 1], kconn[e, 2], kconn[e, 3]
     ux, uy, uz = u[i0, 0], u[i0, 1], u[i0, 2]
     a0, a1, a2 = u[i1, 0] - ux, u[i1, 1] - uy, u[i1, 2] - uz
@@ -58,63 +51,18 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     g10, g11, g12 = kgrad[e, 0], kgrad[e, 1], kgrad[e, 2]
     g20, g21, g22 = kgrad[e, 3], kgrad[e, 4], kgrad[e, 5]
     g30, g31, g32 = kgrad[e, 6], kgrad[e, 7], kgrad[e, 8]
-    h00 = a0 * g10 + b0 * g20 + c0 * g30
-    h01 = a0 * g11 + b0 * g21 + c0 * g31
-    h02 = a0 * g12 + b0 * g22 + c0 * g32
-    h10 = a1 * g10 + b1 * g20 + c1 * g30
-    h11 = a1 * g11 + b1 * g21 + c1 * g31
-    h12 = a1 * g12 + b1 * g22 + c1 * g32
-    h20 = a2 * g10 + b2 * g20 + c2 * g30
-    h21 = a2 * g11 + b2 * g21 + c2 * g31
-    h22 = a2 * g12 + b2 * g22 + c2 * g32
-    lam, mu = prm[P_LAMBDA], prm[P_MU]
-    tr = h00 + h11 + h22
-    s00 = lam * tr + 2.0 * mu * h00
-    s11 = lam * tr + 2.0 * mu * h11
-    s22 = lam * tr + 2.0 * mu * h22
-    s01 = mu * (h01 + h10)
-    s02 = mu * (h02 + h20)
-    s12 = mu * (h12 + h21)
-    nt = 0
-    ns = 0
-    if prm[P_ELASTIC] == 0.0:
-        young = prm[P_E]
-        hf2 = (h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12
-               + h20 * h20 + h21 * h21 + h22 * h22)
-        slow = hf2 >= SAFE_H2 or dmt[e] != 0.0 or dmc[e] != 0.0
-        if not slow:
-            # s_1 <= p + sqrt(2/3) |dev s| and m(s_-) <= |s| / (1 - sqrt(3) a): see update_stress
-            p = tr * (lam + 2.0 * mu / 3.0)
-            d00, d11, d22 = s00 - p, s11 - p, s22 - p
-            sh2 = s01 * s01 + s02 * s02 + s12 * s12
-            dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
-            norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
-            tt = kt[e] * young - p
-            tc = kc[e] * young * (1.0 - SQRT3 * prm[P_DP_A])
-            slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
-        if slow:
-            eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-            cr0 = crack[e]
-            st, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
-            cr1 = crack[e]
-            nt = (cr1 & 1) - (cr0 & 1)
-            ns = ((cr1 & 2) - (cr0 & 2)) // 2
-            if why == 0 and hf2 >= SAFE_H2:  # inversion and the strain limit erode too
-                jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
-                       + h02 * (h10 * h21 - (1 + h11) * h20))
-                if jac <= 0.0 or strain_limit_exceeded(eps, prm[P_STRAIN_LIMIT]):
-                    why = 3
-            if why != 0:
-                alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
-                cause[e] = why
-                return nt, ns, 1
-            s00 = st[0]
-            s11 = st[1]
-            s22 = st[2]
-            s01 = st[3]
-            s02 = st[4]
-            s12 = st[5]
-    w = vol[e]
+    return (a0 * g10 + b0 * g20 + c0 * g30, a0 * g11 + b0 * g21 + c0 * g31, a0 * g12 + b0 * g22 + c0 * g32,
+            a1 * g10 + b1 * g20 + c1 * g30, a1 * g11 + b1 * g21 + c1 * g31, a1 * g12 + b1 * g22 + c1 * g32,
+            a2 * g10 + b2 * g20 + c2 * g30, a2 * g11 + b2 * g21 + c2 * g31, a2 * g12 + b2 * g22 + c2 * g32)
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def add_nodal_forces(e, kconn, kgrad, w, s00, s11, s22, s01, s02, s12, res):
+    """Adds -f_a = -V s grad N_a of element e (volume w, stress s) into res."""
+    i0, i1, i2, i3 = kconn[e, 0], kconn[e, 1], kconn[e, 2], kconn[e, 3]
+    g10, g11, g12 = kgrad[e, 0], kgrad[e, 1], kgrad[e, 2]
+    g20, g21, g22 = kgrad[e, 3], kgrad[e, 4], kgrad[e, 5]
+    g30, g31, g32 = kgrad[e, 6], kgrad[e, 7], kgrad[e, 8]
     q00, q11, q22, q01, q02, q12 = w * s00, w * s11, w * s22, w * s01, w * s02, w * s12
     f10 = q00 * g10 + q01 * g11 + q02 * g12
     f11 = q01 * g10 + q11 * g11 + q12 * g12
@@ -137,6 +85,75 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     res[i0, 0] += f10 + f20 + f30  # f_0 = -(f_1 + f_2 + f_3): grad N_0 = -(grad N_1 + grad N_2 + grad N_3)
     res[i0, 1] += f11 + f21 + f31
     res[i0, 2] += f12 + f22 + f32
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def elastic_element(e, u, kconn, kgrad, vol, lam, mu, res):
+    """Nodal forces of element e with damage switched off (the --elastic runs)."""
+    h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
+    tr = h00 + h11 + h22
+    add_nodal_forces(e, kconn, kgrad, vol[e], lam * tr + 2.0 * mu * h00, lam * tr + 2.0 * mu * h11,
+                     lam * tr + 2.0 * mu * h22, mu * (h01 + h10), mu * (h02 + h20), mu * (h12 + h21), res)
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
+    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e.
+
+    Returns (new tensile cracks, new shear cracks, eroded 0/1).
+
+    Fast path: an undamaged element whose stress bounds stay below both damage histories and whose
+    displacement gradient is far from the strain limit and from inversion has the elastic stress; the
+    damage update (eigenvalues, softening, stress split) runs only where something can change, with the
+    same bounds `update_stress` uses (compared squared, without square roots)."""
+    h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
+    lam, mu = prm[P_LAMBDA], prm[P_MU]
+    tr = h00 + h11 + h22
+    s00 = lam * tr + 2.0 * mu * h00
+    s11 = lam * tr + 2.0 * mu * h11
+    s22 = lam * tr + 2.0 * mu * h22
+    s01 = mu * (h01 + h10)
+    s02 = mu * (h02 + h20)
+    s12 = mu * (h12 + h21)
+    nt = 0
+    ns = 0
+    young = prm[P_E]
+    hf2 = (h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12
+           + h20 * h20 + h21 * h21 + h22 * h22)
+    slow = hf2 >= SAFE_H2 or dmt[e] != 0.0 or dmc[e] != 0.0
+    if not slow:
+        # s_1 <= p + sqrt(2/3) |dev s| and m(s_-) <= |s| / (1 - sqrt(3) a): see update_stress
+        p = tr * (lam + 2.0 * mu / 3.0)
+        d00, d11, d22 = s00 - p, s11 - p, s22 - p
+        sh2 = s01 * s01 + s02 * s02 + s12 * s12
+        dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
+        norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
+        tt = kt[e] * young - p
+        tc = kc[e] * young * (1.0 - SQRT3 * prm[P_DP_A])
+        slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
+    if slow:
+        eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+        cr0 = crack[e]
+        st, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+        cr1 = crack[e]
+        nt = (cr1 & 1) - (cr0 & 1)
+        ns = ((cr1 & 2) - (cr0 & 2)) // 2
+        if why == 0 and hf2 >= SAFE_H2:  # inversion and the strain limit erode too
+            jac = ((1 + h00) * ((1 + h11) * (1 + h22) - h12 * h21) - h01 * (h10 * (1 + h22) - h12 * h20)
+                   + h02 * (h10 * h21 - (1 + h11) * h20))
+            if jac <= 0.0 or strain_limit_exceeded(eps, prm[P_STRAIN_LIMIT]):
+                why = 3
+        if why != 0:
+            alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
+            cause[e] = why
+            return nt, ns, 1
+        s00 = st[0]
+        s11 = st[1]
+        s22 = st[2]
+        s01 = st[3]
+        s02 = st[4]
+        s12 = st[5]
+    add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
     return nt, ns, 0
 
 
@@ -148,6 +165,9 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     (no write conflicts, no per-element force array to write and read back). The block touches only nodes
     nlo[b]:nhi[b] (the mesh is renumbered for it), so only that range is cleared here and summed in
     `integrate`. The blocks are balanced by estimated cost in `Simulation` (damaged elements cost more).
+    elo is unsigned, and so is the element index: numba wraps negative indices, and with an index of
+    unknown sign each of the element's array reads carries a sign test (the elastic loop took 1.84 against
+    1.52 ms per step on the benchmark's block).
     Returns counters of what changed in this step and the index range of the elements that died."""
     n_blocks = buf.shape[0]
     new_t = 0
@@ -156,12 +176,19 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     vol_erode = 0.0
     e_min = kconn.shape[0]
     e_max = -1
+    elastic = prm[P_ELASTIC] != 0.0
+    lam, mu = prm[P_LAMBDA], prm[P_MU]
     for b in prange(n_blocks):  # handed out one at a time: Simulation.run_chunk sets the chunk size to 1
         res = buf[b]
         for n in range(nlo[b], nhi[b]):
             res[n, 0] = 0.0
             res[n, 1] = 0.0
             res[n, 2] = 0.0
+        if elastic:  # no damage, no erosion: the lean loop
+            for e in range(elo[b], elo[b + 1]):
+                if alive[e] == 1:
+                    elastic_element(e, u, kconn, kgrad, vol, lam, mu, res)
+            continue
         for e in range(elo[b], elo[b + 1]):
             if alive[e] == 1:
                 nt, ns, er = one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
@@ -171,8 +198,8 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
                 if er:
                     n_erode += 1
                     vol_erode += vol[e]
-                    e_min = min(e_min, e)
-                    e_max = max(e_max, e)
+                    e_min = min(e_min, np.int64(e))  # int64: mixed with uint64 numba would give a float
+                    e_max = max(e_max, np.int64(e))
     return new_t, new_s, n_erode, vol_erode, e_min, e_max
 
 
@@ -199,37 +226,30 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
     d_damp = 0.0
     for c in prange((nn + NODE_CHUNK - 1) // NODE_CHUNK):  # chunks of nodes, handed out dynamically
         for n in range(c * NODE_CHUNK, min(nn, (c + 1) * NODE_CHUNK)):
-            if node_live[n] == 0:
-                v[n, 0] = 0.0
-                v[n, 1] = 0.0
-                v[n, 2] = 0.0
-                res[n, 0] = 0.0
-                res[n, 1] = 0.0
-                res[n, 2] = 0.0
-                continue
+            # Branch-free where the branch is unpredictable: the sign of v flips all over the mesh, and
+            # as branches the damping terms cost half of this loop (0.48 against 0.22 ms on 18,954 nodes).
+            # A node of no live element keeps no force and no velocity.
+            live = node_live[n] != 0
             j = cslot[n]
             im = inv_mass[n]
             for i in range(3):
                 r = buf[0, n, i] if single else summed_force(buf, nlo, nhi, bfirst, bend, n, i)
                 if j >= 0:
                     r += cforce[j, i]
+                r = r if live else 0.0
                 res[n, i] = r
+                vo = v[n, i]
+                moving = (vo > 0.0) - (vo < 0.0)  # sign of v: local damping opposes the motion
+                fd = damping * abs(r)
+                vn = vo + dt * (r - fd * moving) * im
                 if presc[n, i] != 0:
                     vn = vpresc[n, i] * ramp
                     w_bc -= r * vn * dt  # the support applies -r to keep the prescribed motion
-                    v[n, i] = vn
                 else:
-                    vo = v[n, i]
-                    fd = damping * abs(r)
-                    if vo > 0.0:
-                        r -= fd
-                    elif vo < 0.0:
-                        r += fd
-                    vn = vo + dt * r * im
-                    if vo != 0.0:
-                        d_damp += fd * abs(vn) * dt
-                    v[n, i] = vn
-                u[n, i] += dt * v[n, i]
+                    d_damp += fd * abs(vn) * dt * abs(moving)
+                vn = vn if live else 0.0
+                v[n, i] = vn
+                u[n, i] += dt * vn
     return w_bc, d_damp
 
 

@@ -137,7 +137,7 @@ class Simulation:
         as damage spreads). Elements are sorted by lowest node (`discretise`), so nlo is nondecreasing."""
         ne, nn = self.disc.n_elements, self.disc.n_nodes
         if n_blocks == 1:
-            return (np.array([0, ne], np.int64), np.array([0], np.int64), np.array([nn], np.int64),
+            return (np.array([0, ne], np.uint64), np.array([0], np.int64), np.array([nn], np.int64),
                     np.zeros(nn, np.int32), np.ones(nn, np.int32))
         live = self.alive == 1
         w = np.where(live, 1.0, self.BLOCK_WEIGHT_DEAD)
@@ -145,13 +145,14 @@ class Simulation:
             w += self.BLOCK_WEIGHT_DAMAGED * (live & ((self.dmt > 0.0) | (self.dmc > 0.0)))
         cum = np.cumsum(w)
         cuts = np.searchsorted(cum, cum[-1] * np.arange(1, n_blocks) / n_blocks)
-        elo = np.concatenate([[0], cuts, [ne]]).astype(np.int64)
+        elo = np.concatenate([[0], cuts, [ne]]).astype(np.uint64)  # unsigned: see element_forces
         nlo = np.zeros(n_blocks, np.int64)
         nhi = np.zeros(n_blocks, np.int64)
         for b in range(n_blocks):
-            if elo[b + 1] > elo[b]:
-                nlo[b] = self._emin[elo[b]:elo[b + 1]].min()
-                nhi[b] = self._emax[elo[b]:elo[b + 1]].max() + 1
+            lo, hi = int(elo[b]), int(elo[b + 1])
+            if hi > lo:
+                nlo[b] = self._emin[lo:hi].min()
+                nhi[b] = self._emax[lo:hi].max() + 1
         nodes = np.arange(nn)
         # blocks b with nlo[b] <= n are b < bend; blocks with nhi[b] > n are among b >= bfirst (running max)
         bend = np.searchsorted(np.maximum.accumulate(nlo), nodes, side="right").astype(np.int32)
