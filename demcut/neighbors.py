@@ -6,28 +6,41 @@ import numpy as np
 from numba import njit
 
 
+# cell size from this quantile of the radii (see find_pairs)
+CELL_RADIUS_QUANTILE = 0.5
+
+
 @njit(cache=True)
 def find_pairs(pos, rad, reach, skin):
     """All pairs (i < j) with |xi - xj| < reach (ri + rj) + skin. reach = 1 for contacts,
-    gamma for bonding."""
+    gamma for bonding.
+
+    Cell list for graded packings: cells are sized for the common (small) particles, not the largest,
+    and each pair is found once, by its larger particle, which searches as many cells around it as its
+    own size needs (a partner is never larger, so reach (ri + rj) + skin <= 2 reach ri + skin). With cells
+    sized for the largest particle, a 0.25 mm grain of a cutting zone graded to 1 mm tested ~2,700
+    neighbours and a rebuild of the paper-fidelity cut took 1.5 s."""
     n = len(rad)
     lo = np.empty(3); hi = np.empty(3)
     for c in range(3):
         lo[c] = pos[:, c].min() - 1e-12
         hi[c] = pos[:, c].max() + 1e-12
-    cell = 2.0 * reach * rad.max() + skin
+    r_ref = np.sort(rad)[min(n - 1, int(CELL_RADIUS_QUANTILE * n))]
+    cell = 2.0 * reach * r_ref + skin
     nc = np.empty(3, np.int64)
+    width = np.empty(3)
     # cap the cell count: one ejected particle far away must not allocate a huge grid (cells may be
     # wider than `cell`, never narrower, so the search stays complete)
     cap_c = max(4, int(4.0 * n ** (1.0 / 3.0)))
     for c in range(3):
         nc[c] = max(1, min(cap_c, int((hi[c] - lo[c]) / cell)))
+        width[c] = (hi[c] - lo[c]) / nc[c]
     head = -np.ones(nc[0] * nc[1] * nc[2], np.int64)
     nxt = np.empty(n, np.int64)
     cid = np.empty((n, 3), np.int64)
     for p in range(n):
         for c in range(3):
-            cid[p, c] = min(nc[c] - 1, int((pos[p, c] - lo[c]) / (hi[c] - lo[c]) * nc[c]))
+            cid[p, c] = min(nc[c] - 1, int((pos[p, c] - lo[c]) / width[c]))  # as the search bounds below
         h = (cid[p, 0] * nc[1] + cid[p, 1]) * nc[2] + cid[p, 2]
         nxt[p] = head[h]
         head[h] = p
@@ -36,23 +49,33 @@ def find_pairs(pos, rad, reach, skin):
     out_j = np.empty(cap, np.int32)
     m = 0
     for p in range(n):
-        for ax in range(max(0, cid[p, 0] - 1), min(nc[0], cid[p, 0] + 2)):
-            for ay in range(max(0, cid[p, 1] - 1), min(nc[1], cid[p, 1] + 2)):
-                for az in range(max(0, cid[p, 2] - 1), min(nc[2], cid[p, 2] + 2)):
+        rp = rad[p]
+        span = (2.0 * reach * rp + skin) * (1.0 + 1e-9)  # a hair more: the cell bounds are rounded
+        # the cells that overlap the cube of half-side span around p
+        a0 = max(0, int((pos[p, 0] - span - lo[0]) / width[0]))
+        a1 = min(nc[0] - 1, int((pos[p, 0] + span - lo[0]) / width[0]))
+        b0 = max(0, int((pos[p, 1] - span - lo[1]) / width[1]))
+        b1 = min(nc[1] - 1, int((pos[p, 1] + span - lo[1]) / width[1]))
+        c0 = max(0, int((pos[p, 2] - span - lo[2]) / width[2]))
+        c1 = min(nc[2] - 1, int((pos[p, 2] + span - lo[2]) / width[2]))
+        for ax in range(a0, a1 + 1):
+            for ay in range(b0, b1 + 1):
+                for az in range(c0, c1 + 1):
                     q = head[(ax * nc[1] + ay) * nc[2] + az]
                     while q >= 0:
-                        if q > p:
+                        rq = rad[q]
+                        if rq < rp or (rq == rp and q > p):   # the larger one of the pair finds it
                             dx = pos[q, 0] - pos[p, 0]
                             dy = pos[q, 1] - pos[p, 1]
                             dz = pos[q, 2] - pos[p, 2]
-                            s = reach * (rad[p] + rad[q]) + skin
+                            s = reach * (rp + rq) + skin
                             if dx * dx + dy * dy + dz * dz < s * s:
                                 if m == cap:
                                     cap *= 2
                                     a = np.empty(cap, np.int32); a[:m] = out_i[:m]; out_i = a
                                     b = np.empty(cap, np.int32); b[:m] = out_j[:m]; out_j = b
-                                out_i[m] = p
-                                out_j[m] = q
+                                out_i[m] = min(p, q)
+                                out_j[m] = max(p, q)
                                 m += 1
                         q = nxt[q]
     return out_i[:m].copy(), out_j[:m].copy()
