@@ -9,12 +9,15 @@ velocity from vpresc; the work their holder does is counted as external work.
 import numpy as np
 from numba import njit, prange
 
+from .twins import serial_and_parallel
+
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _damped(f, v, m, inv_m, alpha, dt):
     """New velocity under force f with local damping; returns (v_new, damping work, kinetic)."""
     vt = v + 0.5 * dt * f * inv_m
-    sg = 1.0 if vt > 0.0 else (-1.0 if vt < 0.0 else 0.0)
+    # sign(vt) without a branch: the sign is unpredictable, and as a branch it cost a third of this loop
+    sg = (vt > 0.0) - (vt < 0.0)
     vn = v + dt * (f - alpha * abs(f) * sg) * inv_m
     return vn, alpha * abs(f) * sg * 0.5 * (v + vn) * dt, 0.5 * m * v * vn
 
@@ -75,6 +78,5 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, fbuf, force_out,
     return ke, damp, presc, maxd2
 
 
-# one source, two compilations: serial (best on a loaded machine) and threaded
-integrate_serial = njit(cache=True, error_model="numpy")(integrate)
-integrate_parallel = njit(cache=True, parallel=True, error_model="numpy")(integrate)
+# one source, two compilations: serial (best on a loaded machine) and threaded (see twins.py)
+integrate_serial, integrate_parallel = serial_and_parallel(integrate, error_model="numpy")

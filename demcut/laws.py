@@ -13,6 +13,8 @@ the neighbour list.
 import numpy as np
 from numba import njit, prange
 
+from .twins import serial_and_parallel
+
 # indices into the law-parameter vector `par`
 LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC = range(10)
 NPAR = 10
@@ -48,9 +50,11 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
     e_break = 0.0
     for t in prange(len(chunks)):
         for part in range(2):
-            for k in range(chunks[t, 2 * part], chunks[t, 2 * part + 1]):
-                i = ii[k]
-                j = jj[k]
+            # unsigned indices: numba wraps negative indices, so with a signed index of unknown sign every
+            # array access carries a sign test (about 25 per interaction)
+            for k in range(np.uint64(chunks[t, 2 * part]), np.uint64(chunks[t, 2 * part + 1])):
+                i = np.uint64(ii[k])
+                j = np.uint64(jj[k])
                 ri = rad[i]
                 rj = rad[j]
                 dx = pos[j, 0] - pos[i, 0]
@@ -182,7 +186,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                             kc = 2.0 * Ec * ri * rj / L
                         else:
                             kc = np.pi * rmin * rmin * Ec / L
-                        e_break -= 0.5 * kc * (Lc - d) ** 2
+                        e_break += -0.5 * kc * (Lc - d) ** 2  # += : numba's prange takes one reduction operator
                     kind[k] = BROKEN
                     kd = BROKEN
                     broken_step[k] = step
@@ -264,6 +268,5 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
     return e
 
 
-# one source, two compilations: serial (best on a loaded machine) and threaded
-interaction_forces_serial = njit(cache=True, error_model="numpy")(interaction_forces)
-interaction_forces_parallel = njit(cache=True, parallel=True, error_model="numpy")(interaction_forces)
+# one source, two compilations: serial (best on a loaded machine) and threaded (see twins.py)
+interaction_forces_serial, interaction_forces_parallel = serial_and_parallel(interaction_forces, error_model="numpy")
