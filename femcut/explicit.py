@@ -204,14 +204,18 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
 
 
 @njit(cache=True)
-def summed_force(buf, nlo, nhi, bfirst, bend, n, i):
-    """Sum of the block copies that cover node n (a separate function: numba's parfor pass fails on a
-    nested accumulation loop inside the prange body)."""
-    r = 0.0
+def summed_force(buf, nlo, nhi, bfirst, bend, n):
+    """Sum of the block copies that cover node n, all three components in one pass over the blocks (a
+    separate function: numba's parfor pass fails on a nested accumulation loop inside the prange body)."""
+    r0 = 0.0
+    r1 = 0.0
+    r2 = 0.0
     for b in range(bfirst[n], bend[n]):
         if nlo[b] <= n < nhi[b]:
-            r += buf[b, n, i]
-    return r
+            r0 += buf[b, n, 0]
+            r1 += buf[b, n, 1]
+            r2 += buf[b, n, 2]
+    return r0, r1, r2
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
@@ -232,8 +236,12 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
             live = node_live[n] != 0
             j = cslot[n]
             im = inv_mass[n]
+            if single:
+                rs = (buf[0, n, 0], buf[0, n, 1], buf[0, n, 2])
+            else:
+                rs = summed_force(buf, nlo, nhi, bfirst, bend, n)
             for i in range(3):
-                r = buf[0, n, i] if single else summed_force(buf, nlo, nhi, bfirst, bend, n, i)
+                r = rs[i]
                 if j >= 0:
                     r += cforce[j, i]
                 r = r if live else 0.0
