@@ -149,6 +149,21 @@ def test_same_seed_same_result():
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
 
 
+def test_mass_scaling_is_a_velocity_change():
+    # Every law here is rate-free (springs on displacement increments, Coulomb friction, local damping
+    # ~ |F| sign(v)), so the equations of motion are unchanged by t -> k t, m -> k^2 m: mass scaling k^2
+    # at pick speed v is the same run as no scaling at k v. With k a power of 2 every scaling is exact in
+    # floating point, so the histories agree to the bit. This is why a velocity effect in this model is an
+    # inertial one, and why mass scaling cannot be used to study it.
+    base = LinearCutSetup(resolution=2e-3, travel=3e-3, record_every=500)
+    a = run_linear_cut(MAT, Pick(), base)
+    b = run_linear_cut(MAT, Pick(), replace(base, mass_scaling=4.0, velocity=0.5 * base.velocity))
+    assert a.steps == b.steps
+    for f in ("displacement", "force_cutting", "force_normal", "cut_volume", "cracks_tensile", "cracks_shear"):
+        assert np.allclose(getattr(a, f), getattr(b, f), rtol=1e-12, atol=0.0), f
+    assert a.cracks_tensile[-1] + a.cracks_shear[-1] > 0  # a fracturing run, not a trivial one
+
+
 def test_interrupt_and_resume(tmp_path):
     st = LinearCutSetup(resolution=2e-3, travel=3e-3, record_every=500)
     full = run_linear_cut(MAT, Pick(), st)
