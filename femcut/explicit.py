@@ -98,7 +98,8 @@ def elastic_element(e, u, kconn, kgrad, vol, lam, mu, res):
 
 @njit(inline="always", cache=True, fastmath=FM)
 def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
-    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e.
+    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e, damage on
+    (with damage off `element_forces` calls `elastic_element` instead).
 
     Returns (new tensile cracks, new shear cracks, eroded 0/1).
 
