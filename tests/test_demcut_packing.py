@@ -28,3 +28,22 @@ def test_graded_packing_is_finer_in_the_zone():
     inz = (p.pos[:, 1] > 0.007) & (p.pos[:, 1] < 0.013) & (p.pos[:, 2] > 0.005)
     far = (p.pos[:, 1] < 0.002) & (p.pos[:, 2] < 0.003)
     assert p.radius[far].mean() > 1.5 * p.radius[inz].mean()
+
+
+def test_neighbour_search_finds_every_pair_of_a_graded_packing():
+    # find_pairs sizes its cells for the median particle and lets each pair be found by its larger
+    # particle; a brute-force distance check over all pairs is the reference, for contacts (reach 1 with a
+    # skin) and for bonding (reach 1.2, no skin), on a packing whose radii span a factor of 4 x 1.66
+    from demcut.neighbors import find_pairs
+    spec = PackingSpec(box=(0.02, 0.014, 0.01), mean_radius=0.5e-3, seed=2, zone_lo=(0, 0.005, 0.006),
+                       zone_hi=(0.02, 0.009, 0.01), grade_factor=4.0, grade_length=4e-3)
+    p = _generate(spec)
+    assert p.radius.max() / p.radius.min() > 4.0
+    d = np.linalg.norm(p.pos[:, None, :] - p.pos[None, :, :], axis=2)
+    rsum = p.radius[:, None] + p.radius[None, :]
+    for reach, skin in ((1.0, 0.3 * p.radius.min()), (1.2, 0.0)):
+        i, j = find_pairs(p.pos, p.radius, reach, skin)
+        assert np.all(i < j)
+        want = np.argwhere(np.triu(d < reach * rsum + skin, k=1))
+        assert set(zip(i.tolist(), j.tolist())) == set(map(tuple, want.tolist()))
+        assert len(i) == len(want)  # and none twice
