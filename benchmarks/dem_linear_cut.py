@@ -48,7 +48,7 @@ def main():
     print(json.dumps(row, indent=1, default=float))
     (HERE / "results").mkdir(exist_ok=True)
     tag = f"{res*1e3:.1f}mm_ms{ms:g}" + (f"_g{a.grade_factor:g}" if a.grade_factor != LinearCutSetup.grade_factor
-                                         else "") + (f"_v{a.velocity:g}" if a.velocity != 1.0 else "")
+                                         else "") + (f"_v{a.velocity:g}" if a.velocity != LinearCutSetup.velocity else "")
     (HERE / "results" / f"dem_linear_cut_{tag}.json").write_text(json.dumps(row, indent=1, default=float))
 
 

@@ -6,10 +6,6 @@ import numpy as np
 from numba import njit
 
 
-# cell size from this quantile of the radii (see find_pairs)
-CELL_RADIUS_QUANTILE = 0.5
-
-
 @njit(cache=True)
 def find_pairs(pos, rad, reach, skin):
     """All pairs (i < j) with |xi - xj| < reach (ri + rj) + skin. reach = 1 for contacts,
@@ -25,8 +21,7 @@ def find_pairs(pos, rad, reach, skin):
     for c in range(3):
         lo[c] = pos[:, c].min() - 1e-12
         hi[c] = pos[:, c].max() + 1e-12
-    r_ref = np.sort(rad)[min(n - 1, int(CELL_RADIUS_QUANTILE * n))]
-    cell = 2.0 * reach * r_ref + skin
+    cell = 2.0 * reach * np.median(rad) + skin  # sized for the median particle (see above)
     nc = np.empty(3, np.int64)
     width = np.empty(3)
     # cap the cell count: one ejected particle far away must not allocate a huge grid (cells may be
