@@ -47,8 +47,11 @@ def main():
            "info": {k: v for k, v in r.info.items() if k not in ("setup", "material")}}
     print(json.dumps(row, indent=1, default=float))
     (HERE / "results").mkdir(exist_ok=True)
-    tag = f"{res*1e3:.1f}mm_ms{ms:g}" + (f"_g{a.grade_factor:g}" if a.grade_factor != LinearCutSetup.grade_factor
-                                         else "") + (f"_v{a.velocity:g}" if a.velocity != LinearCutSetup.velocity else "")
+    tag = f"{res*1e3:.1f}mm_ms{ms:g}"
+    if a.grade_factor != LinearCutSetup.grade_factor:
+        tag += f"_g{a.grade_factor:g}"
+    if a.velocity != LinearCutSetup.velocity:
+        tag += f"_v{a.velocity:g}"
     (HERE / "results" / f"dem_linear_cut_{tag}.json").write_text(json.dumps(row, indent=1, default=float))
 
 
