@@ -2,7 +2,7 @@
 
 A study folder (e.g. cases/chuanyandong) holds
 - layers.toml: the rock layers (Tables 1-3, 5, 6 of the reference study), user units in the key names;
-- indentation.csv: one row per tested specimen (DESIGN.md section 7);
+- indentation.csv: one row per tested specimen (the measured-data layout, docs/measured-data.md);
 - setups.toml: the pick, the indentation and linear-cut set-ups, the roadheader and the fidelity levels.
 Everything is checked here, before any work starts.
 """
@@ -15,114 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import CaseError
-from .schema import Choice, Integer, Number, Text, Vector, check_table
-
-WATER_STATES = ("dry", "humid", "seepage", "saturated")
-CLASSES = ("easy", "middle", "difficult")
-FIDELITIES = ("smoke", "coarse", "paper")
-
-LAYER_FIELDS = {
-    "position": Text(),
-    "lithology": Text(),
-    "water_state": Choice(WATER_STATES),
-    "density_g_cm3": Number(1.0, 6.0, low_open=True, unit="g/cm3"),
-    "ucs_mpa": Number(0.0, 500.0, low_open=True, unit="MPa"),
-    "e_gpa": Number(0.0, 300.0, low_open=True, unit="GPa"),
-    "poisson": Number(0.0, 0.5, high_open=True),
-    "softening_coefficient": Number(0.0, 1.0, low_open=True),
-    "bts_mpa": Number(0.0, 100.0, low_open=True, unit="MPa"),
-    "cohesion_mpa": Number(0.0, 250.0, low_open=True, unit="MPa"),
-    "friction_angle_deg": Number(0.0, 90.0, low_open=True, high_open=True, unit="deg"),
-    "thickness_min_m": Number(0.0, 1e4, required=False, unit="m"),
-    "thickness_max_m": Number(0.0, 1e4, required=False, unit="m"),
-    "thickness_mean_m": Number(0.0, 1e4, required=False, unit="m"),
-    "published_fmax_kn": Number(0.0, 100.0, low_open=True, required=False, unit="kN"),
-    "published_se_kwh_m3": Number(0.0, 1e3, low_open=True, required=False, unit="kWh/m3"),
-    "published_icr_m3_h": Number(0.0, 1e4, low_open=True, required=False, unit="m3/h"),
-    "published_class": Choice(CLASSES, required=False),
-}
-JOINT_FIELDS = {
-    "count": Integer(0, 100000),
-    "scan_line_m": Number(0.0, 1e4, low_open=True, unit="m"),
-    "spacing_mm": Number(0.0, 1e5, low_open=True, unit="mm"),
-    "level": Text(),
-}
-MICRO_FIELDS = {
-    "block_size_mm": Number(0.0, 100.0, low_open=True, unit="mm"),
-    "block_density_kg_m3": Number(500.0, 10000.0, unit="kg/m3"),
-    "friction_coefficient": Number(0.0, 5.0),
-    "effective_modulus_gpa": Number(0.0, 500.0, low_open=True, unit="GPa"),
-    "stiffness_ratio_kn_ks": Number(0.1, 100.0),
-    "bond_friction_angle_deg": Number(0.0, 90.0, high_open=True, unit="deg"),
-    "bond_cohesion_mpa": Number(0.0, 1e3, low_open=True, unit="MPa"),
-    "bond_tensile_strength_mpa": Number(0.0, 1e3, low_open=True, unit="MPa"),
-}
-SIMULATION_FIELDS = {
-    "velocity_m_s": Number(0.0, 100.0, low_open=True, unit="m/s"),
-    "depth_of_cut_mm": Number(0.0, 100.0, low_open=True, unit="mm"),
-    "travel_mm": Number(0.0, 1000.0, low_open=True, unit="mm"),
-    "fmax_kn": Number(0.0, 100.0, low_open=True, unit="kN"),
-    "fmean_kn": Number(0.0, 100.0, low_open=True, unit="kN"),
-    "fnormal_mean_kn": Number(-100.0, 100.0, unit="kN"),
-    "fside_mean_kn": Number(-100.0, 100.0, unit="kN"),
-    "volume_cm3": Number(0.0, 1e4, low_open=True, unit="cm3"),
-    "se_kwh_m3": Number(0.0, 1e3, low_open=True, unit="kWh/m3"),
-    "icr_m3_h": Number(0.0, 1e4, low_open=True, unit="m3/h"),
-    "energy_transfer_ratio": Number(0.0, 1.0, low_open=True),
-    "cutting_power_kw": Number(0.0, 1e4, low_open=True, unit="kW"),
-}
-FIELD_RATE_FIELDS = {
-    "daily_advance_m": Number(0.0, 1e3, low_open=True, unit="m"),
-    "cutting_hours_per_day": Number(0.0, 24.0, low_open=True, unit="h"),
-    "roadway_width_m": Number(0.0, 100.0, low_open=True, unit="m"),
-    "roadway_height_m": Number(0.0, 100.0, low_open=True, unit="m"),
-    "cutting_rate_m3_h": Number(0.0, 1e4, low_open=True, unit="m3/h"),
-}
-SPECIMEN_FIELDS = {
-    "specimen": Text(),
-    "test": Choice(("indentation",)),
-    "specimen_mm": Number(0.0, 1000.0, low_open=True, unit="mm"),
-    "tip_angle_deg": Number(30.0, 150.0, unit="deg"),
-    "tip_radius_mm": Number(0.0, 20.0, required=False, unit="mm"),
-    "edge_distance_mm": Number(0.0, 500.0, low_open=True, unit="mm"),
-    "attack_angle_deg": Number(-90.0, 90.0, unit="deg"),
-    "confining_stress_mpa": Number(0.0, 500.0, required=False, unit="MPa"),
-    "loading_rate_mm_s": Number(0.0, 1e5, low_open=True, required=False, unit="mm/s"),
-    "water_state": Choice(WATER_STATES),
-    "joint_spacing_mm": Number(0.0, 1e5, low_open=True, required=False, unit="mm"),
-    "fmax_kn": Number(0.0, 100.0, low_open=True, unit="kN"),
-}
-# the layer's properties repeated on each specimen row: they must agree with layers.toml
-SPECIMEN_PROPERTY_FIELDS = ("density_g_cm3", "ucs_mpa", "e_gpa", "poisson", "softening_coefficient",
-                            "bts_mpa", "cohesion_mpa", "friction_angle_deg")
-
-PICK_FIELDS = {
-    "tip_angle_deg": Number(30.0, 150.0, unit="deg"),
-    "tip_radius_mm": Number(0.0, 20.0, unit="mm"),
-    "friction": Number(0.0, 2.0),
-}
-INDENTATION_FIELDS = {
-    "specimen_mm": Vector(3, Number(1.0, 1000.0, unit="mm")),
-    "edge_distance_mm": Number(0.0, 500.0, low_open=True, unit="mm"),
-    "attack_angle_deg": Number(-90.0, 90.0, unit="deg"),
-    "max_depth_mm": Number(0.0, 100.0, low_open=True, unit="mm"),
-    "velocity_m_s": Number(0.0, 100.0, low_open=True, unit="m/s"),
-    "drop_fraction": Number(0.0, 1.0, low_open=True, high_open=True),
-    "min_chip_volume_mm3": Number(0.0, 1e6, low_open=True, unit="mm3"),
-}
-LINEAR_CUT_FIELDS = {
-    "block_mm": Vector(3, Number(1.0, 1000.0, unit="mm")),
-    "depth_of_cut_mm": Number(0.0, 100.0, low_open=True, unit="mm"),
-    "velocity_m_s": Number(0.0, 100.0, low_open=True, unit="m/s"),
-    "travel_mm": Number(0.0, 1000.0, low_open=True, unit="mm"),
-    "steady_from_mm": Number(0.0, 1000.0, unit="mm"),
-    "drop_fraction": Number(0.0, 1.0, low_open=True, high_open=True),
-}
-ROADHEADER_FIELDS = {
-    "energy_transfer_ratio": Number(0.0, 1.0, low_open=True),
-    "cutting_power_kw": Number(0.0, 1e4, low_open=True, unit="kW"),
-}
-FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm")}
+from .inputs import (FIDELITIES, FIDELITY_FIELDS, FIELD_RATE_FIELDS, JOINT_FIELDS, LAYER_FIELDS, LAYER_SUBTABLES,
+                     MICRO_FIELDS, SETUP_SECTIONS, SIMULATION_FIELDS, SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS,
+                     STUDY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS)
+from .schema import check_table, unknown_key_message
 
 
 @dataclass(frozen=True)
@@ -203,7 +99,10 @@ def load_layers(path):
     """Read and check layers.toml; return (study table, {name: Layer})."""
     path = Path(path)
     data = _read_toml(path)
-    study = data.get("study", {})
+    unknown = [k for k in data if k not in ("study", "layers")]
+    if unknown:
+        raise CaseError(path, unknown[0], data[unknown[0]], "unknown table: expected [study] and [layers.NAME]")
+    study = check_table(path, "study.", data.get("study", {}), STUDY_FIELDS)
     layers_table = data.get("layers")
     if not isinstance(layers_table, dict) or not layers_table:
         raise CaseError(path, "layers", layers_table, "missing: expected at least one [layers.NAME] table")
@@ -214,7 +113,7 @@ def load_layers(path):
     for name in order:
         table = layers_table[name]
         where = f"layers.{name}."
-        props = check_table(path, where, table, LAYER_FIELDS)
+        props = check_table(path, where, table, LAYER_FIELDS, allow=LAYER_SUBTABLES)
         joints = table.get("joint_sets", [])
         if not isinstance(joints, list):
             raise CaseError(path, where + "joint_sets", joints, "expected a list of [[joint_sets]] tables")
@@ -243,29 +142,43 @@ def _csv_value(text):
         return text
 
 
-def load_specimens(path, layers):
+def load_specimens(path, layers, unknown_columns="refuse"):
+    """Read and check a measured-data CSV; return its Specimen rows.
+
+    `unknown_columns` is "refuse" (the study's own file: a misspelt column must not pass silently) or
+    "keep" (a user's measured data, whose extra columns are candidate covariates). Errors name the line as
+    an editor counts it.
+    """
     path = Path(path)
     if not path.is_file():
         raise CaseError(path, "<file>", None, "missing: the study folder must contain this file")
     with open(path, newline="") as fh:
-        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
-    reader = csv.DictReader(lines)
+        numbered = [(i, ln) for i, ln in enumerate(fh, start=1) if ln.strip() and not ln.lstrip().startswith("#")]
+    reader = csv.DictReader([ln for _, ln in numbered])
     if reader.fieldnames is None:
         raise CaseError(path, "<header>", None, "expected a header row")
+    header_line = numbered[0][0]
+    known = {"layer", *SPECIMEN_FIELDS, *SPECIMEN_PROPERTY_FIELDS}
+    unknown = [c for c in reader.fieldnames if c not in known]
+    if unknown and unknown_columns == "refuse":
+        raise CaseError(path, f"line {header_line}.{unknown[0]}", None,
+                        "unknown column" + unknown_key_message(unknown[0], {k: None for k in known})[len("unknown key"):])
     needed = ["layer", *SPECIMEN_FIELDS, *SPECIMEN_PROPERTY_FIELDS]
     missing = [c for c in needed if c not in reader.fieldnames and
                (c not in SPECIMEN_FIELDS or SPECIMEN_FIELDS[c].required)]
     if missing:
         raise CaseError(path, missing[0], None, "missing column")
-    specimens = []
-    for row_no, row in enumerate(reader, start=1):
-        where = f"row {row_no}."
+    specimens, seen = [], {}
+    for (line_no, _), row in zip(numbered[1:], reader):
+        where = f"line {line_no}."
         layer = (row.get("layer") or "").strip()
         if layer not in layers:
             raise CaseError(path, where + "layer", layer, f"expected one of {', '.join(layers)}")
-        values = {k: _csv_value(v or "") for k, v in row.items() if k != "layer"}
+        values = {k: _csv_value(v or "") for k, v in row.items() if k != "layer" and k in known}
+        extra = {k: _csv_value(v or "") for k, v in row.items() if k not in known and k is not None}
         blanks = {k for k, v in values.items() if v is None}
-        checked = check_table(path, where, {k: v for k, v in values.items() if v is not None}, SPECIMEN_FIELDS)
+        checked = check_table(path, where, {k: v for k, v in values.items() if v is not None and k in SPECIMEN_FIELDS},
+                              SPECIMEN_FIELDS)
         for prop in SPECIMEN_PROPERTY_FIELDS:
             rule = LAYER_FIELDS[prop]
             got = rule.check(path, where + prop, values.get(prop))
@@ -275,16 +188,24 @@ def load_specimens(path, layers):
             checked[prop] = got
         for k in blanks:
             checked[k] = None
-        specimens.append(Specimen(layer, checked.pop("specimen"), checked.pop("test"), checked.pop("fmax_kn"), checked))
+        name = checked.pop("specimen")
+        if name in seen:
+            raise CaseError(path, where + "specimen", name, f"duplicate: line {seen[name]} has the same specimen id")
+        seen[name] = line_no
+        checked.update(extra)
+        specimens.append(Specimen(layer, name, checked.pop("test"), checked.pop("fmax_kn"), checked))
     return tuple(specimens)
 
 
 def load_setups(path):
     path = Path(path)
     data = _read_toml(path)
+    unknown = [k for k in data if k not in (*SETUP_SECTIONS, "fidelity")]
+    if unknown:
+        raise CaseError(path, unknown[0], data[unknown[0]],
+                        f"unknown table: expected {', '.join(SETUP_SECTIONS)} and fidelity")
     out = {}
-    for section, spec in (("pick", PICK_FIELDS), ("indentation", INDENTATION_FIELDS),
-                          ("linear_cut", LINEAR_CUT_FIELDS), ("roadheader", ROADHEADER_FIELDS)):
+    for section, spec in SETUP_SECTIONS.items():
         if section not in data:
             raise CaseError(path, section, None, "missing: expected a table")
         out[section] = check_table(path, section + ".", data[section], spec)
@@ -294,7 +215,8 @@ def load_setups(path):
                         f"expected exactly the levels {', '.join(FIDELITIES)}")
     out["fidelity"] = {}
     for level in FIDELITIES:
-        table = check_table(path, f"fidelity.{level}.", fidelity[level], FIDELITY_FIELDS)
+        table = check_table(path, f"fidelity.{level}.", fidelity[level], FIDELITY_FIELDS,
+                            allow=("indentation", "linear_cut"))
         for test, spec in (("indentation", INDENTATION_FIELDS), ("linear_cut", LINEAR_CUT_FIELDS)):
             if test in table:
                 partial = {k: v for k, v in spec.items() if k in table[test]}

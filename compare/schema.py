@@ -1,10 +1,16 @@
 """Field-by-field validation of study files, done before any work starts.
 
-A field is described once (type, allowed range, unit); `check` returns the value converted or raises
-CaseError naming the file, the field, the value found and what is allowed.
+A field is described once (type, allowed range, unit, meaning, and where it goes); `check` returns the value
+or raises CaseError naming the file, the field, the value found and what is allowed. The declarations
+themselves are in `compare/inputs.py`.
+
+`to` says where a field goes: `setup.NAME` / `pick.NAME` (the solver's dataclass field NAME, the value times
+`si`), `compare` (used by compare itself: metrics, classification, reconciliation), `condition` (a test
+condition, recorded and read by a mechanism), `description` (kept as text, no effect).
 """
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 
@@ -20,6 +26,9 @@ class Number:
     high_open: bool = False
     unit: str = ""
     required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
 
     def allowed(self):
         lo = "(" if self.low_open else "["
@@ -45,6 +54,9 @@ class Integer:
     low: int
     high: int
     required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
 
     def check(self, file, field, value):
         if isinstance(value, bool) or not isinstance(value, int) and not (
@@ -60,6 +72,9 @@ class Integer:
 class Choice:
     options: tuple
     required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
 
     def check(self, file, field, value):
         if not isinstance(value, str) or value not in self.options:
@@ -70,6 +85,9 @@ class Choice:
 @dataclass(frozen=True)
 class Text:
     required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
 
     def check(self, file, field, value):
         if not isinstance(value, str) or not value.strip():
@@ -83,6 +101,9 @@ class Vector:
     length: int
     item: Number
     required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
 
     def check(self, file, field, value):
         if not isinstance(value, (list, tuple)) or len(value) != self.length:
@@ -90,14 +111,37 @@ class Vector:
         return tuple(self.item.check(file, f"{field}[{i}]", v) for i, v in enumerate(value))
 
 
-def check_table(file, where, table, spec):
+@dataclass(frozen=True)
+class TextList:
+    """A list of non-empty texts (names)."""
+    required: bool = True
+    meaning: str = ""
+    to: str = "compare"
+    si: float = 1.0
+
+    def check(self, file, field, value):
+        if not isinstance(value, list) or not all(isinstance(v, str) and v.strip() for v in value):
+            raise CaseError(file, field, value, "expected a list of names")
+        return list(value)
+
+
+def Description(meaning=""):
+    """A free-text key kept as description only: it changes nothing."""
+    return Text(required=False, meaning=meaning, to="description")
+
+
+def check_table(file, where, table, spec, allow=()):
     """Check every field of `spec` in the mapping `table`; return the checked values.
 
-    `where` prefixes field names (e.g. "layers.b.") so that a message points at the exact key.
-    Unknown keys are kept as they are: studies may carry extra description.
+    `where` prefixes field names (e.g. "layers.b.") so that a message points at the exact key. A key that
+    `spec` does not declare is refused (a misspelt key must not pass silently), except those in `allow`
+    (sub-tables that the caller checks itself).
     """
     if not isinstance(table, dict):
         raise CaseError(file, where.rstrip(".") or "<top>", table, "expected a table of fields")
+    unknown = [k for k in table if k not in spec and k not in allow]
+    if unknown:
+        raise CaseError(file, where + unknown[0], table[unknown[0]], unknown_key_message(unknown[0], spec))
     out = dict(table)
     for name, rule in spec.items():
         if name not in table:
@@ -106,6 +150,12 @@ def check_table(file, where, table, spec):
             continue
         out[name] = rule.check(file, where + name, table[name])
     return out
+
+
+def unknown_key_message(key, spec):
+    close = difflib.get_close_matches(key, list(spec), n=1, cutoff=0.75)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"unknown key{hint}: expected one of {', '.join(spec)}"
 
 
 def _describe(rule):

@@ -98,7 +98,8 @@ def test_bad_measured_force_gives_named_error(tmp_path, row, value):
     with pytest.raises(CaseError) as info:
         load_study(folder)
     assert info.value.file.endswith("indentation.csv")
-    assert info.value.field == f"row {row + 1}.fmax_kn"
+    # the line as an editor counts it (comments and the header come first)
+    assert info.value.field == f"line {target + 1}.fmax_kn"
     assert "(0, 100] kN" in str(info.value)
 
 
@@ -106,7 +107,7 @@ def test_specimen_properties_must_match_the_layer(tmp_path):
     folder = _copy_study(tmp_path)
     path = folder / "indentation.csv"
     path.write_text(path.read_text().replace("b,b-1,indentation,2.75,21.35", "b,b-1,indentation,2.75,99.0"))
-    with pytest.raises(CaseError, match=r"row 6\.ucs_mpa.*must equal layers.toml's b.ucs_mpa = 21.35"):
+    with pytest.raises(CaseError, match=r"line 9\.ucs_mpa.*must equal layers.toml's b.ucs_mpa = 21.35"):
         load_study(folder)
 
 
@@ -134,3 +135,40 @@ def test_reference_study_is_valid_and_complete(study):
     assert b.field_rate["cutting_rate_m3_h"] == 17.5
     raw = tomllib.loads((STUDY / "layers.toml").read_text())
     assert raw["layers"]["bD"]["joint_sets"][0]["count"] == 250
+
+
+@pytest.mark.parametrize("file,old,new,field", [
+    ("layers.toml", "published_se_kwh_m3 = 10.00", "published_se_kwh_m = 10.00", "layers.b.published_se_kwh_m"),
+    ("layers.toml", 'published_class = "easy"', 'publishd_class = "easy"', "layers.b.publishd_class"),
+    ("layers.toml", "cutting_power_kw = 200.0", "cuting_power_kw = 200.0", "layers.b.paper_simulation.cuting_power_kw"),
+    ("setups.toml", "cutting_power_kw = 200.0", "cuting_power_kw = 200.0", "roadheader.cuting_power_kw"),
+    ("setups.toml", "min_chip_volume_mm3 = 10.0", "min_chip_volum_mm3 = 10.0", "indentation.min_chip_volum_mm3"),
+])
+def test_misspelt_key_is_refused_with_a_hint(tmp_path, file, old, new, field):
+    """A misspelt optional key used to be kept as description: renaming published_se_kwh_m3 silently flipped
+    layer b's strict class. Now it is an error naming the key and the closest declared one."""
+    folder = _copy_study(tmp_path)
+    path = folder / file
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(CaseError) as info:
+        load_study(folder)
+    assert info.value.field == field
+    assert "unknown key (did you mean" in str(info.value)
+
+
+def test_misspelt_csv_column_is_refused(tmp_path):
+    folder = _copy_study(tmp_path)
+    path = folder / "indentation.csv"
+    path.write_text(path.read_text().replace(",loading_rate_mm_s,", ",loading_rate_mm_per_s,"))
+    with pytest.raises(CaseError, match=r"line 3\.loading_rate_mm_per_s.*unknown column \(did you mean 'loading_rate_mm_s'"):
+        load_study(folder)
+
+
+def test_duplicate_specimen_id_is_refused(tmp_path):
+    folder = _copy_study(tmp_path)
+    path = folder / "indentation.csv"
+    path.write_text(path.read_text().replace("b,b-2,", "b,b-1,"))
+    with pytest.raises(CaseError, match=r"line 10\.specimen.*duplicate: line 9 has the same specimen id"):
+        load_study(folder)

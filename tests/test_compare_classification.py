@@ -8,11 +8,28 @@ TABLE6 = {"bU": "middle", "b": "easy", "bD": "easy", "a": "middle", "aD": "diffi
 
 
 def test_table6_reproduced_for_all_five_layers(study):
+    """The class computed from the measured UCS and the specimens' mean F-max (never read from the file's
+    published_class) reproduces Table 6, and agrees with what the study file says the paper published."""
     rows = {r["layer"]: r for r in study_report(study)}
     assert set(rows) == set(TABLE6)
     for name, expected in TABLE6.items():
         assert rows[name]["class"] == expected, name
-        assert rows[name]["published_class"] == expected, name
+        assert rows[name]["class"] == study.layer(name).published_class, name
+
+
+def test_table6_class_follows_the_data_not_the_published_value(study):
+    """Move aD's specimens below 2 kN and its UCS into the middle band: the class must follow the data."""
+    import dataclasses
+    from compare.case import Layer
+    from compare.study import layer_report
+    low = tuple(dataclasses.replace(s, fmax_kn=1.0) if s.layer == "aD" else s for s in study.specimens)
+    lay = study.layer("aD")
+    props = {**lay.properties, "ucs_mpa": 60.0}
+    layers = {**study.layers, "aD": Layer("aD", props, lay.joint_sets, lay.micro_properties,
+                                          lay.paper_simulation, lay.field_rate)}
+    changed = dataclasses.replace(study, specimens=low, layers=layers)
+    row = layer_report(changed, "aD")
+    assert row["published_class"] == "difficult" and row["class"] == "middle"
 
 
 def test_table6_fmax_is_the_mean_of_table4(study):
