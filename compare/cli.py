@@ -5,13 +5,15 @@
     rockcut compare STUDY --layer L --fidelity F --out DIR [--methods dem,fem]
     rockcut run STUDY --layer L --method {dem,fem} --test {indentation,linear_cut} --fidelity F --out DIR
                 [--velocity M_S] [--seed N] [--elastic] [--resume]
+    rockcut lab STUDY --layer L --method {dem,fem} --test {ucs,bts,triaxial} --fidelity F --out DIR
+    rockcut mechanisms [--json FILE]
+run, calibrate and lab also take [--with COLUMN=VALUE]... [--mechanism NAME[=THETA]]...
 
 Errors reach the user as one line and a non-zero exit status, never a traceback.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import signal
 import sys
 
@@ -37,13 +39,27 @@ def _study_cmd(args):
     return 0
 
 
+def _conditions_and_mechanisms(args, study, solver=None):
+    from .conditions import check_needs, check_supported, parse_conditions, parse_mechanisms
+    conditions = parse_conditions(args.with_)
+    mechanisms = parse_mechanisms(args.mechanism)
+    if solver is not None:
+        check_supported(args.method, solver, mechanisms)
+        check_needs(mechanisms, conditions)
+    return conditions, mechanisms
+
+
 def _calibrate_cmd(args):
     from .case import load_study
     from .runner import calibrate_layer, solver_module
     study = load_study(args.study)
     study.layer(args.layer)
     study.test_setup("linear_cut", args.fidelity)
-    solver_module(args.method)
+    solver = solver_module(args.method)
+    conditions, mechanisms = _conditions_and_mechanisms(args, study, solver)
+    if conditions or mechanisms:
+        print("note: a calibration fits the base model (dry, unconfined, intact, at the lab's loading rate) to "
+              "the layer's Table 3 values; the conditions and mechanisms given apply to the runs made with it")
     calibrate_layer(study, args.layer, args.method, args.fidelity, args.out, args.seed)
     return 0
 
@@ -52,8 +68,46 @@ def _run_cmd(args):
     from .case import load_study
     from .runner import run_test
     study = load_study(args.study)
-    run_test(study, args.layer, args.method, args.test, args.fidelity, args.out, args.velocity, args.seed,
-             args.elastic, args.resume)
+    conditions, mechanisms = _conditions_and_mechanisms(args, study)
+    summary = run_test(study, args.layer, args.method, args.test, args.fidelity, args.out, args.velocity, args.seed,
+                       args.elastic, args.resume, conditions=conditions, mechanisms=mechanisms)
+    return _interrupted_status() if summary["interrupted"] else 0
+
+
+def _lab_cmd(args):
+    from .case import load_study
+    from .runner import run_lab
+    study = load_study(args.study)
+    conditions, mechanisms = _conditions_and_mechanisms(args, study)
+    run_lab(study, args.layer, args.method, args.test, args.fidelity, args.out, args.seed,
+            conditions=conditions, mechanisms=mechanisms)
+    return 0
+
+
+def _mechanisms_cmd(args):
+    import importlib
+    from .conditions import mechanism_table
+    from .runner import METHODS, write_json
+    solvers = {}
+    for method, name in METHODS.items():
+        try:
+            solvers[method] = importlib.import_module(name)
+        except ImportError:
+            solvers[method] = None
+    rows = mechanism_table(solvers)
+    print(f"{'mechanism':<12} {'parameter theta':<22} {'default':>8} {'unit':<10} {'range':<12} "
+          f"{'reads':<50} methods")
+    for r in rows:
+        rng = "-" if r["range"] is None else f"[{r['range'][0]:g}, {r['range'][1]:g}]"
+        default = "-" if r["default"] is None else f"{r['default']:g}"
+        print(f"{r['mechanism']:<12} {r['parameter']:<22} {default:>8} {r['unit'] or '-':<10} {rng:<12} "
+              f"{', '.join(r['reads']):<50} {', '.join(r['methods']) or 'none'}")
+        print(f"{'':<12} {r['meaning']}")
+    print("Every mechanism is off unless named with --mechanism NAME[=THETA]; a condition given with --with "
+          "is recorded either way.")
+    if args.json:
+        write_json(args.json, rows)
+        print(f"wrote {args.json}")
     return 0
 
 
@@ -69,8 +123,8 @@ def _compare_cmd(args):
         for t in tests:
             check_run_args(m, t, None, args.seed)
         solver_module(m)
-    reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed)
-    return 0
+    report = reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed)
+    return _interrupted_status() if report.get("interrupted") else 0
 
 
 def _seed(text):
@@ -121,10 +175,18 @@ def build_parser():
         q.add_argument("--out", required=True, metavar="DIR", help="output folder")
         q.add_argument("--seed", type=_seed, default=0, help="random seed (packing, default 0)")
 
+    def condition_args(q):
+        q.add_argument("--with", dest="with_", action="append", default=[], metavar="COLUMN=VALUE",
+                       help="a test condition, e.g. confining_stress_mpa=5 or water_state=saturated (repeatable; "
+                            "recorded, and read by the mechanism that models it)")
+        q.add_argument("--mechanism", action="append", default=[], metavar="NAME[=THETA]",
+                       help="switch on a mechanism, with its parameter (repeatable; see rockcut mechanisms)")
+
     c = sub.add_parser("calibrate", help="fit a solver's micro-parameters to a layer's UCS, BTS and E",
                        description="Fit the chosen solver's parameters to the layer's measured UCS, BTS and E "
                                    "with virtual UCS and Brazilian tests; writes DIR/calibration.json.")
     solver_args(c)
+    condition_args(c)
     c.set_defaults(func=_calibrate_cmd)
 
     r = sub.add_parser("run", help="run a calibrated indentation or linear cutting test",
@@ -137,7 +199,26 @@ def build_parser():
                    help="pick speed in m/s (default: the study's set-up)")
     r.add_argument("--elastic", action="store_true", help="nothing breaks (verification)")
     r.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
+    condition_args(r)
     r.set_defaults(func=_run_cmd)
+
+    lab = sub.add_parser("lab", help="a virtual lab test (UCS, Brazilian, triaxial) on the calibrated material",
+                         description="Run a virtual uniaxial, Brazilian or triaxial test with the chosen solver on "
+                                     "the layer's calibrated material (calibrating first if none is cached), under "
+                                     "the conditions and mechanisms given; writes DIR/lab.json.")
+    solver_args(lab)
+    lab.add_argument("--test", required=True, choices=("ucs", "bts", "triaxial"),
+                     help="triaxial takes its confining stress from --with confining_stress_mpa=VALUE")
+    condition_args(lab)
+    lab.set_defaults(func=_lab_cmd)
+
+    mech = sub.add_parser("mechanisms", help="list the mechanisms: parameter, default, unit, range, conditions "
+                                             "read, methods that support them",
+                          description="List every mechanism (the physics that makes a test condition matter): its "
+                                      "one parameter with default, unit and range, the condition columns it reads, "
+                                      "and the methods that model it.")
+    mech.add_argument("--json", metavar="FILE", help="also write the table as JSON")
+    mech.set_defaults(func=_mechanisms_cmd)
 
     k = sub.add_parser("compare", help="both methods, both tests, against the lab and each other",
                        description="Run the indentation and linear cutting tests with both methods on one layer and "
@@ -150,16 +231,28 @@ def build_parser():
     return p
 
 
+_SIGNAL = {"received": None}
+
+
 def _interrupt_on_signals():
     """Make SIGTERM (and a SIGINT that a background shell set to 'ignore') stop a run the way Ctrl-C does,
-    so the solver writes its checkpoint and a partial result instead of dying mid-step."""
+    so the solver writes its checkpoint and a partial result instead of dying mid-step. The exit status is
+    then 128 + the signal's number (130 for SIGINT, 143 for SIGTERM), as a shell reports it."""
     def handler(signum, frame):
+        _SIGNAL["received"] = signum
         raise KeyboardInterrupt
     try:
         signal.signal(signal.SIGTERM, handler)
         signal.signal(signal.SIGINT, handler)
     except ValueError:
         pass                  # not the main thread (e.g. called from a test harness)
+
+
+def _interrupted_status():
+    """A run that a signal stopped (the solver saved its partial result) exits as the signal asks."""
+    signum = _SIGNAL["received"] or signal.SIGINT
+    print(f"rockcut: interrupted by {signal.Signals(signum).name}: the partial result is written", file=sys.stderr)
+    return 128 + int(signum)
 
 
 def main(argv=None):
@@ -172,8 +265,7 @@ def main(argv=None):
         print(f"rockcut: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("rockcut: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted_status()
     except BrokenPipeError:
         return 0              # output piped into head and cut short: not an error of ours
     except OSError as exc:

@@ -33,11 +33,19 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
               "measured": {"ucs_mpa": lay.ucs_mpa, "bts_mpa": lay.bts_mpa, "e_gpa": lay.e_gpa,
                            "fmax_kn": measured.mean, "fmax_ci95_kn": list(measured.ci95), "fmax_cv": measured.cv},
               "paper_simulation": ref, "field_rate": lay.field_rate, "methods": {}}
+    report["interrupted"] = False
     for method in methods:
         entry = {}
         for test in tests:
             summary = run_test(study, layer, method, test, fidelity, out_dir / method / test, seed=seed, log=log)
             entry[test] = summary
+            if summary["interrupted"]:
+                report["interrupted"] = True
+                report["partial"] = f"{method} {test} was interrupted; the runs after it were not made"
+                break
+        if report["interrupted"]:
+            report["methods"][method] = entry
+            break
         cal = next(iter(entry.values()))["calibration"] if entry else {}
         entry["calibration_error"] = {k: _rel(cal.get(k), cal.get("targets", {}).get(k)) for k in ("ucs_mpa", "bts_mpa", "e_gpa")}
         if "indentation" in entry:
@@ -61,14 +69,17 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
         se = entry.get("linear_cut", {}).get("se_kwh_m3")
         entry["class"] = classify(lay.ucs_mpa, fmax, se if se is not None and math.isfinite(se) else None)
         report["methods"][method] = entry
-    if len(methods) == 2:
+    if len(methods) == 2 and not report["interrupted"]:
         a, b = (report["methods"][m] for m in methods)
         report["between_methods"] = {
             test: {k: _rel(a[test].get(k), b[test].get(k)) for k in ("fmax_kn", "fmean_kn", "volume_cm3", "se_kwh_m3")}
             for test in tests if test in a and test in b}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / "reconcile.json", report)
-    log(format_reconciliation(report))
+    if report["interrupted"]:
+        log(f"rockcut compare: stopped: {report['partial']} ({out_dir}/reconcile.json is marked partial)")
+    else:
+        log(format_reconciliation(report))
     return report
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import hashlib
 import importlib
 import json
 import math
@@ -16,9 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from . import units
+from .conditions import mechanisms_record, solver_mechanisms
 from .errors import RockcutError
+from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS, PICK_FIELDS
 from .metrics import summarize_indentation, summarize_linear_cut
 from .progress import ProgressPrinter
+from .provenance import code_fingerprint, input_hash, provenance, utc_now
 
 METHODS = {"dem": "demcut", "fem": "femcut"}
 TESTS = ("indentation", "linear_cut")
@@ -70,11 +72,24 @@ def _cache_dir():
     return Path(root) / "calibrations"
 
 
+def calibration_inputs(study, layer, solver, fidelity):
+    """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
+    lay = study.layer(layer)
+    targets = lab_targets(lay)
+    micro = micro_properties_si(lay)
+    start = None
+    if micro is not None and hasattr(solver, "material_from_micro_properties"):
+        start = solver.material_from_micro_properties(micro, targets)
+    return targets, study.test_setup("linear_cut", fidelity), start
+
+
 def _calibration_key(study, layer, method, fidelity, seed, solver):
-    props = json.dumps(lab_targets(study.layer(layer)), sort_keys=True)
-    version = getattr(solver, "__version__", "0")
-    digest = hashlib.sha1(f"{props}|{version}".encode()).hexdigest()[:10]
-    return f"{study.folder.resolve().name}-{layer}-{method}-{fidelity}-s{seed}-{digest}.json"
+    """(cache file name, input hash): the hash covers every input that changes a calibration."""
+    targets, setup, start = calibration_inputs(study, layer, solver, fidelity)
+    digest = input_hash(method=method, targets=targets, resolution_mm=setup["resolution_mm"], start=start,
+                        fidelity=fidelity, fidelity_settings=study.setups["fidelity"][fidelity], seed=seed,
+                        mechanisms={}, conditions={}, solver_code=code_fingerprint(solver))
+    return f"{study.folder.resolve().name}-{layer}-{method}-{fidelity}-s{seed}-{digest}.json", digest
 
 
 def write_json(path, data):
@@ -108,12 +123,9 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     """Calibrate `method` to `layer` at `fidelity`; write calibration.json (out_dir and the cache)."""
     solver = solver_module(method)
     lay = study.layer(layer)
-    setup = study.test_setup("linear_cut", fidelity)
-    targets = lab_targets(lay)
-    start = None
-    micro = micro_properties_si(lay)
-    if micro is not None and hasattr(solver, "material_from_micro_properties"):
-        start = solver.material_from_micro_properties(micro, targets)
+    targets, setup, start = calibration_inputs(study, layer, solver, fidelity)
+    name, key = _calibration_key(study, layer, method, fidelity, seed, solver)
+    started = utc_now()
     if out_dir is not None:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
     printer = ProgressPrinter(f"calibrate {method} {layer} {fidelity}")
@@ -136,12 +148,14 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
         "iterations": list(getattr(cal, "iterations", [])),
         "notes": getattr(cal, "notes", ""),
         "wall_s": time.monotonic() - t0,
+        "input_hash": key,
+        "provenance": provenance(solver, key, started),
     }
     if out_dir is not None:
         write_json(Path(out_dir) / "calibration.json", data)
     cache = _cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
-    write_json(cache / _calibration_key(study, layer, method, fidelity, seed, solver), data)
+    write_json(cache / name, data)
     log(f"calibrated {method} to layer {layer} at {fidelity} fidelity in {data['wall_s']:.1f} s:")
     for k in target:
         log(f"  {k:<8} target {target[k]:8.2f}  achieved {achieved[k]:8.2f}  ({rel[k]:+.1%})")
@@ -153,17 +167,18 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
 def cached_calibration(study, layer, method, fidelity, seed, out_dir=None):
     """A calibration already made for these settings (out_dir first, then the cache), or None."""
     solver = solver_module(method)
+    name, key = _calibration_key(study, layer, method, fidelity, seed, solver)
     candidates = []
     if out_dir is not None:
         candidates.append(Path(out_dir) / "calibration.json")
-    candidates.append(_cache_dir() / _calibration_key(study, layer, method, fidelity, seed, solver))
+    candidates.append(_cache_dir() / name)
     for path in candidates:
         if path.is_file():
             try:
                 data = json.loads(path.read_text())
             except (OSError, json.JSONDecodeError):
                 continue
-            if (data.get("method"), data.get("layer"), data.get("fidelity"), data.get("seed")) == (method, layer, fidelity, seed):
+            if data.get("input_hash") == key:
                 try:
                     return data, solver.Material(**_tuples(data["material"]))
                 except TypeError:
@@ -180,34 +195,61 @@ def calibration(study, layer, method, fidelity, seed=0, out_dir=None, log=print)
     return calibrate_layer(study, layer, method, fidelity, out_dir, seed, log)
 
 
+def _keep_calibration_beside(out_dir, cal_data):
+    """The output folder's calibration.json is the calibration its run used."""
+    path = Path(out_dir) / "calibration.json"
+    try:
+        same = json.loads(path.read_text()).get("input_hash") == cal_data.get("input_hash")
+    except (OSError, ValueError):
+        same = False
+    if not same:
+        write_json(path, cal_data)
+
+
 def _tuples(d):
     return {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
 
 
-def build_inputs(study, solver, test, fidelity, velocity=None, seed=0):
-    pick_cfg = study.setups["pick"]
-    pick = solver.Pick(tip_angle_deg=pick_cfg["tip_angle_deg"], tip_radius=pick_cfg["tip_radius_mm"] * units.MM,
-                       friction=pick_cfg["friction"])
+def _solver_kwargs(method, solver, cls, where, spec, values):
+    """The solver dataclass's keyword arguments for the declared fields of one set-up section, in SI.
+
+    A declared field the solver's dataclass cannot take is refused here, naming the field and the method."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for key, rule in spec.items():
+        if key not in values or not rule.to.startswith(("setup.", "pick.")):
+            continue
+        field = rule.to.split(".", 1)[1]
+        if field not in names:
+            raise RockcutError(f"setups.toml {where}.{key}: method {method} ({solver.__name__}) cannot take it "
+                               f"(its {cls.__name__} has no field {field})")
+        v = values[key]
+        out[field] = tuple(x * rule.si for x in v) if isinstance(v, tuple) else v * rule.si
+    return out
+
+
+def refusals(study, method, solver, test, fidelity):
+    """Declared inputs that no solver can model yet: refused before any work, unless at the modelled value."""
     cfg = study.test_setup(test, fidelity)
-    speed = velocity if velocity is not None else cfg["velocity_m_s"]
-    res = cfg["resolution_mm"] * units.MM
-    if test == "indentation":
-        extras = {}
-        if _has_field(solver.IndentationSetup, "min_chip_volume"):
-            extras["min_chip_volume"] = cfg["min_chip_volume_mm3"] * units.MM3
-        setup = solver.IndentationSetup(specimen_size=tuple(x * units.MM for x in cfg["specimen_mm"]),
-                                        edge_distance=cfg["edge_distance_mm"] * units.MM,
-                                        max_depth=cfg["max_depth_mm"] * units.MM, velocity=speed,
-                                        resolution=res, seed=seed, **extras)
-    else:
-        setup = solver.LinearCutSetup(block_size=tuple(x * units.MM for x in cfg["block_mm"]),
-                                      depth_of_cut=cfg["depth_of_cut_mm"] * units.MM, velocity=speed,
-                                      travel=cfg["travel_mm"] * units.MM, resolution=res, seed=seed)
+    spec = INDENTATION_FIELDS if test == "indentation" else LINEAR_CUT_FIELDS
+    for key, rule in spec.items():
+        if rule.to == "refused-unless-0" and cfg.get(key, 0.0) != 0.0:
+            raise RockcutError(f"setups.toml {test}.{key} = {cfg[key]:g}: method {method} ({solver.__name__}) cannot "
+                               f"model it: the pick moves along the top face's normal (allowed: 0)")
+
+
+def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=None):
+    """The solver's Pick and set-up for `test`, built from the declarations in compare/inputs.py."""
+    method = method or solver.__name__
+    pick = solver.Pick(**_solver_kwargs(method, solver, solver.Pick, "pick", PICK_FIELDS, study.setups["pick"]))
+    cfg = study.test_setup(test, fidelity)
+    cls = solver.IndentationSetup if test == "indentation" else solver.LinearCutSetup
+    spec = INDENTATION_FIELDS if test == "indentation" else LINEAR_CUT_FIELDS
+    kwargs = _solver_kwargs(method, solver, cls, test, {**spec, **FIDELITY_FIELDS}, cfg)
+    if velocity is not None:
+        kwargs["velocity"] = velocity
+    setup = cls(**kwargs, seed=seed)
     return pick, setup, cfg
-
-
-def _has_field(cls, name):
-    return name in {f.name for f in dataclasses.fields(cls)}
 
 
 def check_run_args(method, test, velocity, seed):
@@ -222,9 +264,15 @@ def check_run_args(method, test, velocity, seed):
 
 
 def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=0, elastic=False, resume=False,
-             log=print):
+             log=print, conditions=None, mechanisms=None):
+    """Run `test` on `layer` with `method`; write result.json and history.csv.
+
+    `conditions` ({column: value}, user units) are recorded; `mechanisms` ({name: theta or None}) switch on
+    the physics that reads them. Every input is checked before any work starts.
+    """
+    conditions, mechanisms = dict(conditions or {}), dict(mechanisms or {})
     check_run_args(method, test, velocity, seed)
-    study.layer(layer)
+    lay = study.layer(layer)
     study.test_setup(test, fidelity)
     solver = solver_module(method)
     out_dir = Path(out_dir)
@@ -232,14 +280,19 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         raise RockcutError(f"--out {out_dir}: exists and is not a folder")
     if resume and not (out_dir / "checkpoint.npz").is_file():
         raise RockcutError(f"--resume: no checkpoint.npz in {out_dir} to resume from")
+    refusals(study, method, solver, test, fidelity)
+    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method)
+    mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick.tip_radius)
+    started = utc_now()
     out_dir.mkdir(parents=True, exist_ok=True)
     cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
-    if not (out_dir / "calibration.json").is_file():
-        write_json(out_dir / "calibration.json", cal_data)
-    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed)
+    _keep_calibration_beside(out_dir, cal_data)
+    key = input_hash(test=test, material=material, pick=pick, setup=setup, mechanisms=mechs, elastic=elastic,
+                     solver_code=code_fingerprint(solver))
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
-    result = runner(material, pick, setup, out_dir=str(out_dir), progress=printer, resume=resume, elastic=elastic)
+    result = runner(material, pick, setup, mechanisms=mechs, out_dir=str(out_dir), progress=printer, resume=resume,
+                    elastic=elastic)
     printer.done()
     rh = study.setups["roadheader"]
     if test == "indentation":
@@ -249,13 +302,16 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
                                        rh["energy_transfer_ratio"], rh["cutting_power_kw"])
     summary = {
         "method": method, "test": test, "layer": layer, "fidelity": fidelity, "seed": seed,
-        "velocity_m_s": setup.velocity, "elastic": elastic, **metrics,
+        "velocity_m_s": setup.velocity, "elastic": elastic,
+        "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), **metrics,
         "cracks_tensile": int(result.cracks_tensile[-1]) if len(result.cracks_tensile) else 0,
         "cracks_shear": int(result.cracks_shear[-1]) if len(result.cracks_shear) else 0,
         "n_bodies": int(result.n_bodies), "steps": int(result.steps), "wall_s": float(result.wall_s),
         "interrupted": bool(result.interrupted),
         "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "targets", "within_tolerance")},
         "info": getattr(result, "info", {}),
+        "input_hash": key,
+        "provenance": provenance(solver, key, started),
     }
     write_json(out_dir / "result.json", summary)
     write_history(out_dir / "history.csv", result)
@@ -264,7 +320,71 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         f"{summary['n_bodies']} bodies, {summary['wall_s']:.1f} s wall")
     log(f"  fmax {summary['fmax_kn']:.3f} kN  fpeak {summary['fpeak_kn']:.3f} kN  fmean {summary['fmean_kn']:.3f} kN  "
         f"V {summary['volume_cm3']:.3f} cm3  SE {summary['se_kwh_m3']:.2f} kWh/m3  -> {out_dir}/result.json")
+    if mechanisms:
+        log("  mechanisms: " + ", ".join(f"{k}" + ("" if v is None else f"={v:g}")
+                                         for k, v in mechanisms_record(mechanisms).items()))
     return summary
+
+
+LAB_TESTS = ("ucs", "bts", "triaxial")
+
+
+def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, conditions=None, mechanisms=None):
+    """A virtual lab test (UCS, Brazilian or triaxial) on the calibrated material; writes lab.json."""
+    conditions, mechanisms = dict(conditions or {}), dict(mechanisms or {})
+    if test not in LAB_TESTS:
+        raise RockcutError(f"--test {test!r}: expected one of {', '.join(LAB_TESTS)}")
+    if not (isinstance(seed, int) and 0 <= seed < 2 ** 31):
+        raise RockcutError(f"--seed {seed!r}: expected an integer in [0, 2^31)")
+    lay = study.layer(layer)
+    study.test_setup("linear_cut", fidelity)
+    solver = solver_module(method)
+    if not hasattr(solver, "virtual_test"):
+        raise RockcutError(f"rockcut lab: method {method} ({solver.__name__}) has no virtual_test")
+    if "confinement" in mechanisms:
+        raise RockcutError("--mechanism confinement: a lab test takes its confining stress as the triaxial test's "
+                           "(use --test triaxial --with confining_stress_mpa=VALUE)")
+    sigma3_mpa = conditions.get("confining_stress_mpa") or 0.0
+    if test != "triaxial" and sigma3_mpa:
+        raise RockcutError(f"--with confining_stress_mpa={sigma3_mpa:g}: the {test} test is unconfined "
+                           "(use --test triaxial)")
+    pick_radius = study.setups["pick"]["tip_radius_mm"] * units.MM
+    mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick_radius)
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise RockcutError(f"--out {out_dir}: exists and is not a folder")
+    started = utc_now()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
+    _keep_calibration_beside(out_dir, cal_data)
+    resolution = study.test_setup("linear_cut", fidelity)["resolution_mm"] * units.MM
+    key = input_hash(test=test, material=material, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
+                     resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver))
+    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
+    res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
+                              resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)
+    printer.done()
+    young = float(res.young)
+    data = {"method": method, "layer": layer, "test": test, "fidelity": fidelity, "seed": seed,
+            "peak_mpa": float(res.peak) / units.MPA,
+            "e_gpa": young / units.GPA if math.isfinite(young) else None,
+            "confining_stress_mpa": float(res.confining_stress) / units.MPA,
+            "conditions": conditions, "mechanisms": mechanisms_record(mechanisms),
+            "lab": {"ucs_mpa": lay.ucs_mpa, "bts_mpa": lay.bts_mpa, "e_gpa": lay.e_gpa,
+                    "softening_coefficient": lay.softening_coefficient},
+            "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "within_tolerance")},
+            "curve": {"strain": np.asarray(res.strain), "stress_mpa": np.asarray(res.stress) / units.MPA},
+            "info": getattr(res, "info", {}), "input_hash": key, "provenance": provenance(solver, key, started)}
+    if test == "ucs":
+        data["ucs_mpa"] = data["peak_mpa"]
+    elif test == "bts":
+        data["bts_mpa"] = data["peak_mpa"]
+    write_json(out_dir / "lab.json", data)
+    extra = f" at sigma3 {data['confining_stress_mpa']:g} MPa" if test == "triaxial" else ""
+    e_text = f", E {data['e_gpa']:.2f} GPa" if data["e_gpa"] is not None else ""
+    log(f"{method} {test} on layer {layer} ({fidelity}){extra}: peak {data['peak_mpa']:.2f} MPa{e_text} "
+        f"-> {out_dir}/lab.json")
+    return data
 
 
 def write_history(path, result):

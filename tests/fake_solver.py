@@ -29,6 +29,8 @@ class IndentationSetup:
     resolution: float = 2e-3
     model_region: tuple = None
     seed: int = 0
+    drop_fraction: float = 0.3
+    min_chip_volume: float = 10e-9
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,92 @@ class RunResult:
     info: dict = field(default_factory=dict)
 
 
+# --- mechanisms (docs/mechanisms.md), with closed-form effects of the physical sign
+@dataclass(frozen=True)
+class Confinement:
+    confining_stress: float
+
+
+@dataclass(frozen=True)
+class Moisture:
+    softening_coefficient: float
+    saturation: float
+    exponent: float = 1.0
+
+
+@dataclass(frozen=True)
+class Joints:
+    spacing: float
+    dip_deg: float = 90.0
+    strike_deg: float = 0.0
+    friction_angle_deg: float = 30.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Wear:
+    tip_radius: float
+    flat_diameter: float = 0.0
+
+
+@dataclass(frozen=True)
+class Rate:
+    loading_rate: float
+    reference_rate: float
+    sensitivity: float = 0.05
+
+
+MECHANISMS = {"confinement": Confinement, "moisture": Moisture, "joints": Joints, "wear": Wear, "rate": Rate}
+
+
+def strength_factor(mechanisms):
+    f = 1.0
+    for m in mechanisms:
+        if isinstance(m, Moisture):
+            f *= m.softening_coefficient ** (m.exponent * m.saturation)
+        elif isinstance(m, Rate):
+            f *= 1.0 + m.sensitivity * np.log10(m.loading_rate / m.reference_rate)
+    return f
+
+
+def force_factor(mechanisms):
+    """Strength factor, +3 % per MPa of confinement, joints weaken by exp(-20 mm / spacing), a blunter tip
+    needs more force (sqrt of the tip radius and flat over 0.5 mm)."""
+    f = strength_factor(mechanisms)
+    for m in mechanisms:
+        if isinstance(m, Confinement):
+            f *= 1.0 + 0.03 * m.confining_stress / 1e6
+        elif isinstance(m, Joints):
+            f *= 1.0 - 0.5 * np.exp(-20e-3 / m.spacing)
+        elif isinstance(m, Wear):
+            f *= np.sqrt((m.tip_radius + m.flat_diameter) / 0.5e-3)
+    return f
+
+
+@dataclass
+class LabResult:
+    peak: float
+    young: float
+    confining_stress: float
+    strain: np.ndarray
+    stress: np.ndarray
+    info: dict = field(default_factory=dict)
+
+
+def virtual_test(material, kind, *, confining_stress=0.0, mechanisms=(), resolution, fidelity, seed=0,
+                 progress=None):
+    ucs = 21e6 * material.strength_scale * strength_factor(mechanisms)
+    if kind == "bts":
+        peak = ucs / 5.0
+    elif kind == "ucs":
+        peak = ucs
+    else:
+        peak = ucs + 5.0 * confining_stress          # k = 5: phi = 41.8 deg
+    strain = np.linspace(0.0, peak / material.young, 11)
+    return LabResult(peak, material.young if kind != "bts" else float("nan"), confining_stress, strain,
+                     strain * material.young)
+
+
 CALLS = {"calibrate": 0}
 INTERRUPT_AT = {"step": None}
 
@@ -85,9 +173,9 @@ def _history(n, travel, scale):
     return d, fc
 
 
-def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+def run_linear_cut(material, pick, setup, *, mechanisms=(), out_dir=None, progress=None, resume=False, elastic=False):
     n = 1001
-    d, fc = _history(n, setup.travel, material.strength_scale)
+    d, fc = _history(n, setup.travel, material.strength_scale * force_factor(mechanisms))
     stop = n
     interrupted = False
     if INTERRUPT_AT["step"] is not None and not resume:
@@ -99,8 +187,8 @@ def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume
                      np.zeros(stop, int), 1234, 10 * stop, 0.5, interrupted, {"dt": 1e-8})
 
 
-def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progress=None, resume=False, elastic=False):
     d = np.arange(0.0, setup.max_depth + 1e-12, 0.01e-3)  # 0.01 mm samples, like the solvers
-    f = np.where(d < 2e-3, 1e6 * d, 100.0)
+    f = np.where(d < 2e-3, 1e6 * d, 100.0) * force_factor(mechanisms)
     z = np.zeros_like(d)
     return RunResult(d, f, z, z, np.where(d < 2e-3, 0.0, 1e-7), z.astype(int), z.astype(int), 99, 2000, 0.2)

@@ -1,7 +1,10 @@
 """The rockcut command line: the study job, its JSON, and one-line errors."""
 import json
+import os
 import subprocess
 import sys
+
+import pytest
 
 from conftest import ROOT, STUDY
 
@@ -45,21 +48,76 @@ def test_wrong_arguments_give_one_line_and_nonzero():
 
 def test_help_says_what_each_command_does():
     r = rockcut("--help")
-    assert r.returncode == 0 and "study" in r.stdout and "calibrate" in r.stdout and "run" in r.stdout
-    for cmd in ("study", "calibrate", "run"):
+    assert r.returncode == 0
+    for cmd in ("study", "calibrate", "compare", "run", "lab", "mechanisms"):
+        assert cmd in r.stdout, cmd
+    # each command's help carries its own description and its own options, not only a usage line
+    expect = {"study": ("measured F-bar-max", "--json"),
+              "calibrate": ("virtual UCS and Brazilian", "--method", "--with", "--mechanism"),
+              "run": ("--resume continues it", "--velocity", "--elastic", "--with", "--mechanism"),
+              "compare": ("against the other method", "--methods"),
+              "lab": ("triaxial", "--test", "--with", "--mechanism"),
+              "mechanisms": ("condition columns it reads", "--json")}
+    for cmd, words in expect.items():
         r = rockcut(cmd, "--help")
-        assert r.returncode == 0 and "usage" in r.stdout
+        text = " ".join(r.stdout.split())
+        assert r.returncode == 0, cmd
+        for w in words:
+            assert w in text, (cmd, w)
 
 
-def test_sigterm_stops_a_run_like_ctrl_c(tmp_path):
-    """A run sent SIGTERM exits through the KeyboardInterrupt path (one line, status 130), never a traceback."""
+def _run_script(tmp_path, body):
+    """A script that runs compare.cli.main with the stand-in solver as 'dem'."""
     code = ("import os, signal, sys, time\n"
-            "from compare import cli\n"
-            "cli._interrupt_on_signals()\n"
-            "try:\n"
-            "    os.kill(os.getpid(), signal.SIGTERM)\n"
-            "    time.sleep(5)\n"
-            "except KeyboardInterrupt:\n"
-            "    sys.exit(130)\n")
-    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+            f"sys.path.insert(0, {str(ROOT / 'tests')!r})\n"
+            "import fake_solver\n"
+            "from compare import cli, runner\n"
+            "runner.METHODS['dem'] = 'fake_solver'\n" + body)
+    env = {**os.environ, "ROCKCUT_CACHE": str(tmp_path / "cache")}
+    return subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                          env=env)
+
+
+SIGNAL_DURING_RUN = """
+original = fake_solver.run_indentation
+def run(*args, **kwargs):
+    try:
+        os.kill(os.getpid(), signal.{sig})
+        time.sleep(10)
+    except KeyboardInterrupt:
+        res = original(*args, **kwargs)
+        res.interrupted = True
+        return res
+    raise SystemExit('the signal did not interrupt the run')
+fake_solver.run_indentation = run
+sys.exit(cli.main(['run', {study!r}, '--layer', 'b', '--method', 'dem', '--test', 'indentation',
+                   '--out', {out!r}]))
+"""
+
+
+@pytest.mark.parametrize("sig,status", [("SIGTERM", 143), ("SIGINT", 130)])
+def test_a_signal_stops_a_run_with_the_shells_status(tmp_path, sig, status):
+    """SIGTERM and SIGINT during a run go through the solver's interrupt path: the partial result is written
+    (marked interrupted) and `rockcut run` exits 128 + the signal's number, never 0 and never a traceback."""
+    out = tmp_path / "run"
+    r = _run_script(tmp_path, SIGNAL_DURING_RUN.format(sig=sig, study=str(STUDY), out=str(out)))
+    assert r.returncode == status, r.stderr
+    assert "Traceback" not in r.stderr
+    assert f"interrupted by {sig}" in r.stderr
+    assert json.loads((out / "result.json").read_text())["interrupted"] is True
+
+
+def test_compare_stops_as_a_whole_when_a_run_is_interrupted(tmp_path):
+    """Ctrl-C in the first sub-run of `rockcut compare` stops the whole comparison: no further runs, and
+    reconcile.json says it is partial."""
+    out = tmp_path / "cmp"
+    body = SIGNAL_DURING_RUN.format(sig="SIGINT", study=str(STUDY), out=str(out)).replace(
+        "sys.exit(cli.main(['run'", "calls = []\noriginal_cut = fake_solver.run_linear_cut\n"
+        "fake_solver.run_linear_cut = lambda *a, **k: calls.append(1) or original_cut(*a, **k)\n"
+        "sys.exit(cli.main(['compare'").replace("'--method', 'dem', '--test', 'indentation',",
+                                                "'--methods', 'dem', '--tests', 'indentation,linear_cut',")
+    r = _run_script(tmp_path, body)
     assert r.returncode == 130, r.stderr
+    report = json.loads((out / "reconcile.json").read_text())
+    assert report["interrupted"] is True and "indentation was interrupted" in report["partial"]
+    assert "linear_cut" not in report["methods"]["dem"]

@@ -1,0 +1,192 @@
+"""Test conditions and mechanisms through compare: declared once, recorded, used or refused before any work."""
+import json
+import shutil
+import sys
+
+import pytest
+
+from compare import runner
+from compare.conditions import parse_conditions, parse_mechanisms
+from compare.errors import RockcutError
+from compare.inputs import MECHANISMS
+
+import fake_solver
+from conftest import STUDY
+
+QUIET = dict(log=lambda *a: None)
+
+
+@pytest.fixture
+def fake(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
+    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
+    fake_solver.CALLS["calibrate"] = 0
+    fake_solver.INTERRUPT_AT["step"] = None
+    return fake_solver
+
+
+def test_condition_without_its_mechanism_is_recorded_and_changes_nothing(study, fake, tmp_path):
+    base = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "base", **QUIET)
+    wet = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "wet", **QUIET,
+                          conditions={"water_state": "saturated"})
+    saved = json.loads((tmp_path / "wet" / "result.json").read_text())
+    assert saved["conditions"] == {"water_state": "saturated"} and saved["mechanisms"] == {}
+    assert wet["fmax_kn"] == base["fmax_kn"]
+
+
+def test_mechanism_on_reads_its_condition(study, fake, tmp_path):
+    base = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "base", **QUIET)
+    wet = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "wet", **QUIET,
+                          conditions={"water_state": "saturated"}, mechanisms={"moisture": None})
+    saved = json.loads((tmp_path / "wet" / "result.json").read_text())
+    assert saved["mechanisms"] == {"moisture": 1.0}       # the default theta, written out
+    # the stand-in scales its force by the strength factor: K_R^1 for layer b
+    assert wet["fmax_kn"] == pytest.approx(0.77 * base["fmax_kn"], rel=1e-9)
+    half = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "half", **QUIET,
+                           conditions={"water_state": "humid"}, mechanisms={"moisture": 2.0})
+    assert half["fmax_kn"] == pytest.approx(0.77 ** (2.0 * 0.5) * base["fmax_kn"], rel=1e-9)
+
+
+def test_each_mechanism_reaches_the_solver_in_si(study, fake):
+    lay = study.layer("b")
+    objs = runner.solver_mechanisms("dem", fake, {"confinement": None, "joints": 25.0, "wear": 1.5, "rate": None},
+                                    {"confining_stress_mpa": 5.0, "joint_spacing_mm": 40.0, "tip_radius_mm": 2.0,
+                                     "loading_rate_mm_s": 1.0}, lay, 3, 0.5e-3)
+    by = {type(o).__name__: o for o in objs}
+    assert by["Confinement"].confining_stress == pytest.approx(5e6)
+    assert by["Joints"] == fake.Joints(spacing=0.04, dip_deg=90.0, strike_deg=0.0, friction_angle_deg=25.0, seed=3)
+    assert by["Wear"] == fake.Wear(tip_radius=2e-3, flat_diameter=1.5e-3)
+    assert by["Rate"] == fake.Rate(loading_rate=1e-3, reference_rate=1e-5, sensitivity=0.05)
+
+
+@pytest.mark.parametrize("conditions,mechanisms,message", [
+    ({"confining_stress_mpa": 5.0}, {"joints": None}, "--mechanism joints reads joint_spacing_mm"),
+    ({}, {"rate": None}, "--mechanism rate reads loading_rate_mm_s"),
+])
+def test_mechanism_without_its_condition_is_refused_before_work(study, fake, tmp_path, conditions, mechanisms, message):
+    out = tmp_path / "untouched"
+    with pytest.raises(RockcutError, match=message):
+        runner.run_test(study, "b", "dem", "indentation", "smoke", out, conditions=conditions, mechanisms=mechanisms)
+    assert not out.exists() and fake.CALLS["calibrate"] == 0
+
+
+def test_mechanism_a_method_lacks_is_refused_before_work(study, fake, tmp_path, monkeypatch):
+    monkeypatch.setattr(fake, "MECHANISMS", {k: v for k, v in fake.MECHANISMS.items() if k != "joints"})
+    out = tmp_path / "untouched"
+    with pytest.raises(RockcutError, match=r"--mechanism joints: method dem \(fake_solver\) cannot model it"):
+        runner.run_test(study, "b", "dem", "indentation", "smoke", out, conditions={"joint_spacing_mm": 30.0},
+                        mechanisms={"joints": None})
+    assert not out.exists() and fake.CALLS["calibrate"] == 0
+
+
+@pytest.mark.parametrize("pairs,message", [
+    (["confining_stress_mpa=-1"], r"--with confining_stress_mpa=-1: out of range: expected a finite number in \[0, 500\] MPa"),
+    (["water_state=soaked"], "--with water_state=soaked: expected one of dry, humid, seepage, saturated"),
+    (["joint_spacing=30"], "--with joint_spacing: unknown condition column"),
+    (["confining_stress_mpa"], "expected COLUMN=VALUE"),
+    (["loading_rate_mm_s=fast"], "--with loading_rate_mm_s=fast: expected a finite number"),
+])
+def test_bad_conditions_are_one_line_errors(pairs, message):
+    with pytest.raises(RockcutError, match=message):
+        parse_conditions(pairs)
+
+
+@pytest.mark.parametrize("texts,message", [
+    (["damping"], "--mechanism 'damping': unknown mechanism"),
+    (["moisture=4"], r"--mechanism moisture=4: exponent: out of range: expected a finite number in \[0, 3\]"),
+    (["confinement=2"], "confinement has no parameter"),
+    (["rate", "rate=0.1"], "given twice"),
+])
+def test_bad_mechanisms_are_one_line_errors(texts, message):
+    with pytest.raises(RockcutError, match=message):
+        parse_mechanisms(texts)
+
+
+def test_attack_angle_is_refused_naming_the_method(study, fake, tmp_path):
+    """Both solvers drive the pick along the top face's normal: a tilted pick in setups.toml used to be validated
+    and then dropped. It is refused now, naming the field and the method."""
+    folder = tmp_path / "study"
+    shutil.copytree(STUDY, folder)
+    path = folder / "setups.toml"
+    path.write_text(path.read_text().replace("attack_angle_deg = 0.0", "attack_angle_deg = 15.0"))
+    from compare.case import load_study
+    tilted = load_study(folder)
+    with pytest.raises(RockcutError, match=r"indentation.attack_angle_deg = 15: method dem \(fake_solver\) cannot model it"):
+        runner.run_test(tilted, "b", "dem", "indentation", "smoke", tmp_path / "x")
+    assert fake.CALLS["calibrate"] == 0
+
+
+def test_declared_set_up_fields_reach_the_solver(study, fake):
+    """drop_fraction and min_chip_volume_mm3 go to the solver's IndentationSetup (they used to be read by
+    compare only, while each solver kept its own)."""
+    folder_cfg = study.test_setup("indentation", "smoke")
+    pick, setup, _ = runner.build_inputs(study, fake, "indentation", "smoke")
+    assert setup.drop_fraction == folder_cfg["drop_fraction"]
+    assert setup.min_chip_volume == pytest.approx(folder_cfg["min_chip_volume_mm3"] * 1e-9)
+    assert setup.max_depth == pytest.approx(folder_cfg["max_depth_mm"] * 1e-3)
+    assert pick.tip_radius == pytest.approx(study.setups["pick"]["tip_radius_mm"] * 1e-3)
+
+
+def test_a_declared_field_the_solver_cannot_take_is_refused(study, fake, monkeypatch):
+    import dataclasses
+    lean = dataclasses.make_dataclass("IndentationSetup", [(f.name, f.type, dataclasses.field(default=f.default))
+                                                          for f in dataclasses.fields(fake.IndentationSetup)
+                                                          if f.name != "drop_fraction"], frozen=True)
+    monkeypatch.setattr(fake, "IndentationSetup", lean)
+    with pytest.raises(RockcutError, match=r"indentation.drop_fraction: method dem \(fake_solver\) cannot take it"):
+        runner.build_inputs(study, fake, "indentation", "smoke", method="dem")
+
+
+def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
+    """Changing fidelity.smoke.resolution_mm used to reuse the calibration made at the old resolution."""
+    import dataclasses
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "one", **QUIET)
+    assert fake.CALLS["calibrate"] == 1
+    levels = {**study.setups["fidelity"], "smoke": {**study.setups["fidelity"]["smoke"], "resolution_mm": 1.5}}
+    finer = dataclasses.replace(study, setups={**study.setups, "fidelity": levels})
+    runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "two", **QUIET)
+    assert fake.CALLS["calibrate"] == 2
+    # and a calibration.json left in the output folder by another resolution is not taken either
+    runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "one", **QUIET)
+    assert json.loads((tmp_path / "one" / "calibration.json").read_text())["resolution_mm"] == 1.5
+    assert fake.CALLS["calibrate"] == 2
+
+
+def test_calibration_cache_key_covers_the_solver_code(study, fake, tmp_path, monkeypatch):
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "one", **QUIET)
+    monkeypatch.setattr(runner, "code_fingerprint", lambda module: "another-version")
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "two", **QUIET)
+    assert fake.CALLS["calibrate"] == 2
+
+
+def test_lab_writes_lab_json(study, fake, tmp_path):
+    data = runner.run_lab(study, "b", "dem", "triaxial", "smoke", tmp_path / "tri", **QUIET,
+                          conditions={"confining_stress_mpa": 10.0})
+    saved = json.loads((tmp_path / "tri" / "lab.json").read_text())
+    assert saved["confining_stress_mpa"] == 10.0 and saved["peak_mpa"] == pytest.approx(data["peak_mpa"])
+    ucs = runner.run_lab(study, "b", "dem", "ucs", "smoke", tmp_path / "ucs", **QUIET)
+    assert saved["peak_mpa"] == pytest.approx(ucs["peak_mpa"] + 50.0)          # the stand-in's k = 5
+    assert ucs["ucs_mpa"] == ucs["peak_mpa"] and "provenance" in saved
+    wet = runner.run_lab(study, "b", "dem", "ucs", "smoke", tmp_path / "wet", **QUIET,
+                         conditions={"water_state": "saturated"}, mechanisms={"moisture": None})
+    assert wet["ucs_mpa"] / ucs["ucs_mpa"] == pytest.approx(0.77)
+    with pytest.raises(RockcutError, match="the ucs test is unconfined"):
+        runner.run_lab(study, "b", "dem", "ucs", "smoke", tmp_path / "x", conditions={"confining_stress_mpa": 5.0})
+
+
+def test_result_carries_provenance(study, fake, tmp_path):
+    runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "run", **QUIET)
+    for name in ("result.json", "calibration.json"):
+        prov = json.loads((tmp_path / "run" / name).read_text())["provenance"]
+        for key in ("rockcut_version", "solver_code", "command_line", "input_hash", "started_utc", "finished_utc",
+                    "threads"):
+            assert key in prov, (name, key)
+        assert len(prov["solver_code"]) == 16 and prov["started_utc"] <= prov["finished_utc"]
+
+
+def test_every_mechanism_is_declared_with_what_it_reads():
+    for m in MECHANISMS.values():
+        assert set(m.needs) <= set(m.reads)
+        if m.theta is not None:
+            assert m.theta.low <= m.theta.default <= m.theta.high
