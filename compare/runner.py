@@ -17,7 +17,7 @@ import numpy as np
 from . import units
 from .conditions import mechanisms_record, solver_mechanisms
 from .errors import RockcutError
-from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS, PICK_FIELDS
+from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LAYER_FIELDS, LINEAR_CUT_FIELDS, MICRO_FIELDS, PICK_FIELDS
 from .metrics import summarize_indentation, summarize_linear_cut
 from .progress import ProgressPrinter
 from .provenance import code_fingerprint, input_hash, provenance, utc_now
@@ -37,34 +37,21 @@ def solver_module(method):
         raise RockcutError(f"--method {method}: the solver package '{name}' cannot be imported ({exc})") from None
 
 
+def _from_declarations(spec, values, prefix):
+    """{destination name: value in SI} for the fields of `spec` that go to `prefix`.NAME."""
+    return {rule.to.split(".", 1)[1]: values[key] * rule.si for key, rule in spec.items()
+            if rule.to.startswith(prefix + ".") and values.get(key) is not None}
+
+
 def lab_targets(layer):
-    """The layer's lab properties in SI, under the names calibrate() takes."""
-    return {
-        "density": layer.density_g_cm3 * units.G_CM3,
-        "young": layer.e_gpa * units.GPA,
-        "poisson": layer.poisson,
-        "ucs": layer.ucs_mpa * units.MPA,
-        "bts": layer.bts_mpa * units.MPA,
-        "cohesion": layer.cohesion_mpa * units.MPA,
-        "friction_angle_deg": layer.friction_angle_deg,
-    }
+    """The layer's lab properties in SI, under the names calibrate() takes (from their declarations)."""
+    return _from_declarations(LAYER_FIELDS, layer.properties, "calibrate")
 
 
 def micro_properties_si(layer):
     """Table 5-style micro-properties (if the study gives them for this layer) in SI."""
     m = layer.micro_properties
-    if not m:
-        return None
-    return {
-        "particle_size": m["block_size_mm"] * units.MM,
-        "density": m["block_density_kg_m3"],
-        "friction_coefficient": m["friction_coefficient"],
-        "effective_modulus": m["effective_modulus_gpa"] * units.GPA,
-        "stiffness_ratio": m["stiffness_ratio_kn_ks"],
-        "bond_friction_angle_deg": m["bond_friction_angle_deg"],
-        "bond_cohesion": m["bond_cohesion_mpa"] * units.MPA,
-        "bond_tensile_strength": m["bond_tensile_strength_mpa"] * units.MPA,
-    }
+    return _from_declarations(MICRO_FIELDS, m, "start") if m else None
 
 
 def _cache_dir():

@@ -190,3 +190,28 @@ def test_every_mechanism_is_declared_with_what_it_reads():
         assert set(m.needs) <= set(m.reads)
         if m.theta is not None:
             assert m.theta.low <= m.theta.default <= m.theta.high
+
+
+def test_docs_inputs_is_written_from_the_declarations():
+    from compare.docs_inputs import markdown
+    from conftest import ROOT
+    assert (ROOT / "docs" / "inputs.md").read_text() == markdown(), \
+        "docs/inputs.md is stale: python -m compare.docs_inputs > docs/inputs.md"
+
+
+def test_every_declared_input_goes_somewhere_known():
+    """Each declared input names where it goes; calibration targets are exactly calibrate()'s parameters."""
+    import inspect
+    import demcut
+    from compare.inputs import declared_inputs
+    kinds = {"setup", "pick", "calibrate", "start", "condition", "compare", "description", "refused-unless-0",
+             "mechanism"}
+    targets = set()
+    for where, key, rule in declared_inputs():
+        assert rule.to.split(".")[0] in kinds, (where, key, rule.to)
+        assert rule.meaning, (where, key)
+        if rule.to.startswith("calibrate."):
+            targets.add(rule.to.split(".", 1)[1])
+    params = inspect.signature(demcut.calibrate).parameters
+    lab = {k for k, p in params.items() if p.default is inspect.Parameter.empty and k not in ("resolution", "fidelity")}
+    assert targets == lab
