@@ -163,7 +163,8 @@ def load_specimens(path, layers, unknown_columns="refuse"):
     if unknown and unknown_columns == "refuse":
         raise CaseError(path, f"line {header_line}.{unknown[0]}", None,
                         "unknown column" + unknown_key_message(unknown[0], {k: None for k in known})[len("unknown key"):])
-    needed = ["layer", *SPECIMEN_FIELDS, *SPECIMEN_PROPERTY_FIELDS]
+    # the layer-property columns may be left out (they are then the layer's); where given they must agree
+    needed = ["layer", *SPECIMEN_FIELDS]
     missing = [c for c in needed if c not in reader.fieldnames and
                (c not in SPECIMEN_FIELDS or SPECIMEN_FIELDS[c].required)]
     if missing:
@@ -180,9 +181,11 @@ def load_specimens(path, layers, unknown_columns="refuse"):
         checked = check_table(path, where, {k: v for k, v in values.items() if v is not None and k in SPECIMEN_FIELDS},
                               SPECIMEN_FIELDS)
         for prop in SPECIMEN_PROPERTY_FIELDS:
-            rule = LAYER_FIELDS[prop]
-            got = rule.check(path, where + prop, values.get(prop))
             want = layers[layer].properties[prop]
+            if prop not in reader.fieldnames:
+                checked[prop] = want
+                continue
+            got = LAYER_FIELDS[prop].check(path, where + prop, values.get(prop))
             if not math.isclose(got, want, rel_tol=1e-9, abs_tol=1e-12):
                 raise CaseError(path, where + prop, got, f"must equal layers.toml's {layer}.{prop} = {want}")
             checked[prop] = got

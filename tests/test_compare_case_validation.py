@@ -172,3 +172,21 @@ def test_duplicate_specimen_id_is_refused(tmp_path):
     path.write_text(path.read_text().replace("b,b-2,", "b,b-1,"))
     with pytest.raises(CaseError, match=r"line 10\.specimen.*duplicate: line 9 has the same specimen id"):
         load_study(folder)
+
+
+def test_layer_property_columns_may_be_left_out(tmp_path):
+    """A measured CSV without the layer-property columns takes them from layers.toml."""
+    import csv as _csv
+    folder = _copy_study(tmp_path)
+    path = folder / "indentation.csv"
+    lines = [ln for ln in path.read_text().splitlines() if not ln.startswith("#")]
+    rows = list(_csv.DictReader(lines))
+    keep = [c for c in rows[0] if c not in ("density_g_cm3", "ucs_mpa", "e_gpa", "poisson", "softening_coefficient",
+                                             "bts_mpa", "cohesion_mpa", "friction_angle_deg")]
+    with open(path, "w", newline="") as fh:
+        w = _csv.DictWriter(fh, keep, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    study = load_study(folder)
+    b1 = next(s for s in study.specimens if s.specimen == "b-1")
+    assert b1.conditions["ucs_mpa"] == 21.35 and b1.conditions["softening_coefficient"] == 0.77
