@@ -85,12 +85,23 @@ class Study:
         return base
 
 
-def _read_toml(path):
+def read_text(path):
+    """A study file as text: UTF-8 (a byte-order mark is accepted and dropped), else a one-line error."""
     if not path.is_file():
         raise CaseError(path, "<file>", None, "missing: the study folder must contain this file")
+    data = path.read_bytes()
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise CaseError(path, f"line {line}", f"byte 0x{data[exc.start]:02x}",
+                        "not UTF-8: save the file as UTF-8 (study files must be UTF-8 text)") from None
+
+
+def _read_toml(path):
+    text = read_text(path)
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(path, "<syntax>", str(exc), "expected valid TOML") from None
 
@@ -150,14 +161,16 @@ def load_specimens(path, layers, unknown_columns="refuse"):
     an editor counts it.
     """
     path = Path(path)
-    if not path.is_file():
-        raise CaseError(path, "<file>", None, "missing: the study folder must contain this file")
-    with open(path, newline="") as fh:
-        numbered = [(i, ln) for i, ln in enumerate(fh, start=1) if ln.strip() and not ln.lstrip().startswith("#")]
-    reader = csv.DictReader([ln for _, ln in numbered])
-    if reader.fieldnames is None:
-        raise CaseError(path, "<header>", None, "expected a header row")
+    text = read_text(path)
+    numbered = [(i, ln) for i, ln in enumerate(text.splitlines(), start=1)
+                if ln.strip() and not ln.lstrip().startswith("#")]
+    if not numbered:
+        raise CaseError(path, "<header>", None, "expected a header row and one row per specimen")
+    reader = csv.DictReader([ln for _, ln in numbered], delimiter=_delimiter(numbered[0][1]))
     header_line = numbered[0][0]
+    if len(set(reader.fieldnames)) != len(reader.fieldnames):
+        twice = next(c for c in reader.fieldnames if reader.fieldnames.count(c) > 1)
+        raise CaseError(path, f"line {header_line}.{twice}", None, "the column is named twice")
     known = {"layer", *SPECIMEN_FIELDS, *SPECIMEN_PROPERTY_FIELDS}
     unknown = [c for c in reader.fieldnames if c not in known]
     if unknown and unknown_columns == "refuse":
@@ -172,6 +185,9 @@ def load_specimens(path, layers, unknown_columns="refuse"):
     specimens, seen = [], {}
     for (line_no, _), row in zip(numbered[1:], reader):
         where = f"line {line_no}."
+        if None in row or None in row.values():
+            raise CaseError(path, f"line {line_no}", None,
+                            f"expected {len(reader.fieldnames)} cells, as the header on line {header_line} has")
         layer = (row.get("layer") or "").strip()
         if layer not in layers:
             raise CaseError(path, where + "layer", layer, f"expected one of {', '.join(layers)}")
@@ -197,7 +213,17 @@ def load_specimens(path, layers, unknown_columns="refuse"):
         seen[name] = line_no
         checked.update(extra)
         specimens.append(Specimen(layer, name, checked.pop("test"), checked.pop("fmax_kn"), checked))
+    if not specimens:
+        raise CaseError(path, f"line {header_line}", None, "a header and no specimen rows: expected one row per specimen")
     return tuple(specimens)
+
+
+def _delimiter(header):
+    """The CSV's delimiter, read from its header: a comma, else a semicolon or a tab (as spreadsheets write)."""
+    for d in (",", ";", "\t"):
+        if d in header:
+            return d
+    return ","
 
 
 def load_setups(path):

@@ -34,7 +34,7 @@ def _study_cmd(args):
     print(f"{study.name}: {len(rows)} layers, {len(study.specimens)} indentation specimens")
     print(format_table(rows, paper_arithmetic(study)))
     if args.json:
-        write_json(args.json, rows)
+        write_json(args.json, rows, "--json")
         print(f"wrote {args.json}")
     return 0
 
@@ -70,7 +70,8 @@ def _run_cmd(args):
     study = load_study(args.study)
     conditions, mechanisms = _conditions_and_mechanisms(args, study)
     summary = run_test(study, args.layer, args.method, args.test, args.fidelity, args.out, args.velocity, args.seed,
-                       args.elastic, args.resume, conditions=conditions, mechanisms=mechanisms)
+                       args.elastic, args.resume, conditions=conditions, mechanisms=mechanisms,
+                       overwrite=args.overwrite)
     return _interrupted_status() if summary["interrupted"] else 0
 
 
@@ -80,19 +81,19 @@ def _lab_cmd(args):
     study = load_study(args.study)
     conditions, mechanisms = _conditions_and_mechanisms(args, study)
     run_lab(study, args.layer, args.method, args.test, args.fidelity, args.out, args.seed,
-            conditions=conditions, mechanisms=mechanisms)
+            conditions=conditions, mechanisms=mechanisms, overwrite=args.overwrite)
     return 0
 
 
 def _mechanisms_cmd(args):
-    import importlib
     from .conditions import mechanism_table
-    from .runner import METHODS, write_json
+    from .runner import METHODS, check_thread_setting, solver_module, write_json
+    check_thread_setting()
     solvers = {}
-    for method, name in METHODS.items():
+    for method in METHODS:
         try:
-            solvers[method] = importlib.import_module(name)
-        except ImportError:
+            solvers[method] = solver_module(method)
+        except RockcutError:
             solvers[method] = None
     rows = mechanism_table(solvers)
     print(f"{'mechanism':<12} {'parameter theta':<22} {'default':>8} {'unit':<10} {'range':<12} "
@@ -106,7 +107,7 @@ def _mechanisms_cmd(args):
     print("Every mechanism is off unless named with --mechanism NAME[=THETA]; a condition given with --with "
           "is recorded either way.")
     if args.json:
-        write_json(args.json, rows)
+        write_json(args.json, rows, "--json")
         print(f"wrote {args.json}")
     return 0
 
@@ -123,7 +124,8 @@ def _compare_cmd(args):
         for t in tests:
             check_run_args(m, t, None, args.seed)
         solver_module(m)
-    report = reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed)
+    report = reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed,
+                             overwrite=args.overwrite)
     return _interrupted_status() if report.get("interrupted") else 0
 
 
@@ -174,6 +176,8 @@ def build_parser():
                        help="resolution level (default smoke: under a minute)")
         q.add_argument("--out", required=True, metavar="DIR", help="output folder")
         q.add_argument("--seed", type=_seed, default=0, help="random seed (packing, default 0)")
+        q.add_argument("--overwrite", action="store_true",
+                       help="replace a run of other inputs held in DIR (refused otherwise)")
 
     def condition_args(q):
         q.add_argument("--with", dest="with_", action="append", default=[], metavar="COLUMN=VALUE",

@@ -24,7 +24,7 @@ def _rel(sim, ref):
 
 
 def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", "linear_cut"), fidelity="smoke",
-                    out_dir="out", seed=0, log=print):
+                    out_dir="out", seed=0, log=print, overwrite=False):
     lay = study.layer(layer)
     out_dir = Path(out_dir)
     measured = describe([s.fmax_kn for s in study.specimens_of(layer)])
@@ -37,7 +37,8 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
     for method in methods:
         entry = {}
         for test in tests:
-            summary = run_test(study, layer, method, test, fidelity, out_dir / method / test, seed=seed, log=log)
+            summary = run_test(study, layer, method, test, fidelity, out_dir / method / test, seed=seed, log=log,
+                               overwrite=overwrite)
             entry[test] = summary
             if summary["interrupted"]:
                 report["interrupted"] = True
@@ -123,16 +124,15 @@ def format_reconciliation(report):
 
 
 def layer_script(study_folder, layer, argv=None):
-    """The body of a case script (cases/<study>/layer_<L>.py): parse its options and reconcile the layer."""
-    import argparse
+    """The body of a case script (cases/<study>/layer_<L>.py): `rockcut compare` on the layer, coarse by default,
+    with the command line's checks, one-line errors and exit statuses."""
+    import sys
 
-    from .case import load_study
-    ap = argparse.ArgumentParser(description=f"Layer {layer}: both methods, both tests, against the lab.")
-    ap.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"))
-    ap.add_argument("--out", default=f"runs/{Path(study_folder).name}-{layer}")
-    ap.add_argument("--methods", default="dem,fem")
-    ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args(argv)
-    study = load_study(study_folder)
-    return reconcile_layer(study, layer, methods=tuple(args.methods.split(",")), fidelity=args.fidelity,
-                           out_dir=Path(args.out) / args.fidelity, seed=args.seed)
+    from .cli import main
+    argv = list(sys.argv[1:] if argv is None else argv)
+    defaults = []
+    if not any(a == "--fidelity" or a.startswith("--fidelity=") for a in argv):
+        defaults += ["--fidelity", "coarse"]
+    if not any(a == "--out" or a.startswith("--out=") for a in argv):
+        defaults += ["--out", f"runs/{Path(study_folder).name}-{layer}"]
+    sys.exit(main(["compare", str(study_folder), "--layer", layer, *defaults, *argv]))

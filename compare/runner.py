@@ -9,7 +9,9 @@ import importlib
 import json
 import math
 import os
+import sys
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -31,10 +33,25 @@ def solver_module(method):
     if method not in METHODS:
         raise RockcutError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
     name = METHODS[method]
+    check_thread_setting()
     try:
         return importlib.import_module(name)
     except ImportError as exc:
         raise RockcutError(f"--method {method}: the solver package '{name}' cannot be imported ({exc})") from None
+
+
+def check_thread_setting():
+    """NUMBA_NUM_THREADS must be a whole number of threads that this machine has (numba fails at import else)."""
+    text = os.environ.get("NUMBA_NUM_THREADS")
+    if text is None:
+        return
+    cores = os.cpu_count() or 1
+    try:
+        n = int(text)
+    except ValueError:
+        n = None
+    if n is None or not 1 <= n <= cores:
+        raise RockcutError(f"NUMBA_NUM_THREADS={text!r}: expected an integer in [1, {cores}] (this machine's cores)")
 
 
 def _from_declarations(spec, values, prefix):
@@ -79,14 +96,32 @@ def _calibration_key(study, layer, method, fidelity, seed, solver):
     return f"{study.folder.resolve().name}-{layer}-{method}-{fidelity}-s{seed}-{digest}.json", digest
 
 
-def write_json(path, data):
-    """Write atomically: a half-written file never replaces a good one."""
+def _atomic_write(path, write, option):
+    """Write through a temporary file beside the target, then rename: a half-written file never replaces a
+    good one. A symlink's target is written (the link stays); a path that is not a regular file is refused.
+    A failure names the option whose path failed and leaves no temporary file behind."""
     path = Path(path)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w") as fh:
+    target = path.resolve() if path.is_symlink() else path
+    if target.exists() and not target.is_file():
+        raise RockcutError(f"{option} {path}: not a regular file (give the path of a file to write)")
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, target)
+    except OSError as exc:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        raise RockcutError(f"{option} {path}: cannot write: {exc.strerror or exc}") from None
+
+
+def write_json(path, data, option="--out"):
+    def write(fh):
         json.dump(_jsonable(data), fh, indent=2)
         fh.write("\n")
-    os.replace(tmp, path)
+    _atomic_write(path, write, option)
 
 
 def _jsonable(x):
@@ -148,6 +183,9 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
         log(f"  {k:<8} target {target[k]:8.2f}  achieved {achieved[k]:8.2f}  ({rel[k]:+.1%})")
     if data["notes"]:
         log(f"  note: {data['notes']}")
+    warning = calibration_warning(data)
+    if warning:
+        print(f"warning: {warning}", file=sys.stderr)
     return data, cal.material
 
 
@@ -250,8 +288,80 @@ def check_run_args(method, test, velocity, seed):
         raise RockcutError(f"--seed {seed!r}: expected an integer in [0, 2^31)")
 
 
+RUN_FILES = ("result.json", "lab.json", "history.csv", "checkpoint.npz", "calibration.json")
+SNAPSHOT_SUFFIXES = (".vtu", ".vtp", ".vtk", ".pvd")
+
+
+def _read_json(path):
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _what(data):
+    return (f"a {data.get('method', '?')} {data.get('test', '?')} run of layer {data.get('layer', '?')} "
+            f"({data.get('fidelity', '?')}, seed {data.get('seed', '?')})")
+
+
+def check_checkpoint(path):
+    """A checkpoint that cannot be read (garbage, truncated) is refused in one line before any work."""
+    if not zipfile.is_zipfile(path):
+        raise RockcutError(f"--resume: {path} is not a checkpoint (corrupt or truncated): run again with --overwrite")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            for name in z.files:
+                z[name]
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise RockcutError(f"--resume: {path} is corrupt or truncated ({type(exc).__name__}): run again with "
+                           "--overwrite") from None
+
+
+def guard_out_dir(out_dir, result_name, key, resume, overwrite, log=print):
+    """Decide what a run may do with its output folder, before any work.
+
+    Returns the finished result of this very run (same input hash) if there is one, else None. Refuses a
+    folder holding another run (another method, layer, test or any other input) unless `overwrite`, which
+    then clears that run's files; refuses a resume whose checkpoint belongs to other inputs or is corrupt.
+    """
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise RockcutError(f"--out {out_dir}: exists and is not a folder")
+    held = next((d for d in (_read_json(out_dir / n) for n in ("result.json", "lab.json")) if d is not None), None)
+    if resume:
+        ckpt = out_dir / "checkpoint.npz"
+        if not ckpt.is_file():
+            raise RockcutError(f"--resume: no checkpoint.npz in {out_dir} to resume from")
+        check_checkpoint(ckpt)
+        if held is None or held.get("input_hash") != key:
+            what = _what(held) if held else "a run whose inputs are not on record"
+            raise RockcutError(f"--resume: the checkpoint in {out_dir} belongs to {what} with other inputs: resume "
+                               "with the options it was started with, or start again with --overwrite")
+        return None
+    if not out_dir.is_dir():
+        return None
+    if held is not None and held.get("input_hash") == key and not overwrite:
+        if held.get("interrupted"):
+            raise RockcutError(f"--out {out_dir}: holds this run, interrupted: --resume continues it, --overwrite "
+                               "starts it again")
+        if (out_dir / result_name).is_file():
+            log(f"{out_dir}/{result_name} is this run, finished (same inputs): nothing to do (--overwrite runs it again)")
+            return held
+    leftovers = [p for p in out_dir.iterdir() if p.name in RUN_FILES or p.suffix in SNAPSHOT_SUFFIXES]
+    if held is not None and held.get("input_hash") != key or held is None and any(p.name != "calibration.json"
+                                                                                   for p in leftovers):
+        if not overwrite:
+            what = _what(held) if held else f"files of another run ({leftovers[0].name})"
+            raise RockcutError(f"--out {out_dir}: holds {what}, with other inputs: choose another folder, or give "
+                               "--overwrite to replace it")
+    if overwrite:
+        for p in leftovers:
+            p.unlink()
+    return None
+
+
 def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=0, elastic=False, resume=False,
-             log=print, conditions=None, mechanisms=None):
+             log=print, conditions=None, mechanisms=None, overwrite=False):
     """Run `test` on `layer` with `method`; write result.json and history.csv.
 
     `conditions` ({column: value}, user units) are recorded; `mechanisms` ({name: theta or None}) switch on
@@ -263,19 +373,20 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     study.test_setup(test, fidelity)
     solver = solver_module(method)
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise RockcutError(f"--out {out_dir}: exists and is not a folder")
-    if resume and not (out_dir / "checkpoint.npz").is_file():
-        raise RockcutError(f"--resume: no checkpoint.npz in {out_dir} to resume from")
     refusals(study, method, solver, test, fidelity)
     pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method)
     mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick.tip_radius)
+    key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
+                     mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
+                                                                                     seed, solver)[1],
+                     solver_code=code_fingerprint(solver))
+    finished = guard_out_dir(out_dir, "result.json", key, resume, overwrite, log)
+    if finished is not None:
+        return finished
     started = utc_now()
     out_dir.mkdir(parents=True, exist_ok=True)
     cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
     _keep_calibration_beside(out_dir, cal_data)
-    key = input_hash(test=test, material=material, pick=pick, setup=setup, mechanisms=mechs, elastic=elastic,
-                     solver_code=code_fingerprint(solver))
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
     result = runner(material, pick, setup, mechanisms=mechs, out_dir=str(out_dir), progress=printer, resume=resume,
@@ -300,8 +411,11 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "input_hash": key,
         "provenance": provenance(solver, key, started),
     }
+    summary["warnings"] = run_warnings(summary, cfg)
     write_json(out_dir / "result.json", summary)
     write_history(out_dir / "history.csv", result)
+    for w in summary["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
     state = "interrupted (partial result; --resume continues)" if result.interrupted else "done"
     log(f"{method} {test} on layer {layer} ({fidelity}): {state}: {summary['steps']} steps, "
         f"{summary['n_bodies']} bodies, {summary['wall_s']:.1f} s wall")
@@ -313,10 +427,45 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     return summary
 
 
+ENERGY_TOLERANCE = 0.02            # an energy balance off by more than this is printed
+
+
+def calibration_warning(cal):
+    if cal.get("within_tolerance", True):
+        return None
+    rel = cal.get("rel_error") or {}
+    misses = ", ".join(f"{k.split('_')[0].upper()} {v:+.1%}" for k, v in rel.items()
+                       if v is not None and abs(v) > cal.get("tolerance", CALIBRATION_TOLERANCE))
+    return (f"the {cal.get('method')} calibration of layer {cal.get('layer')} is outside its "
+            f"{cal.get('tolerance', CALIBRATION_TOLERANCE):.0%} tolerance ({misses})")
+
+
+def run_warnings(summary, cfg):
+    """What a user must see, not only find in the JSON."""
+    out = []
+    if summary["test"] == "indentation" and not summary.get("chipped", True) and not summary["interrupted"]:
+        out.append(f"no chip separated within the test's depth ({cfg['max_depth_mm']:g} mm): F-max "
+                   f"{summary['fmax_kn']:.3f} kN is the curve's maximum, not a chipping force")
+    cal = summary.get("calibration") or {}
+    if cal.get("within_tolerance") is False:
+        out.append(f"the calibration this run used is outside its tolerance (UCS {cal.get('ucs_mpa', math.nan):.2f} "
+                   f"against {cal.get('targets', {}).get('ucs_mpa', math.nan):.2f} MPa, BTS "
+                   f"{cal.get('bts_mpa', math.nan):.2f} against {cal.get('targets', {}).get('bts_mpa', math.nan):.2f} MPa)")
+    energy = (summary.get("info") or {}).get("energy") or {}
+    err = energy.get("relative_error")
+    if err is not None and math.isfinite(err) and abs(err) > ENERGY_TOLERANCE and not summary["elastic"]:
+        out.append(f"the energy balance is off by {err:+.1%} (more than {ENERGY_TOLERANCE:.0%}): the run is not "
+                   "trustworthy at this resolution or time step")
+    if (summary.get("info") or {}).get("step_limit_reached"):
+        out.append("the run hit its step limit before the test's end")
+    return out
+
+
 LAB_TESTS = ("ucs", "bts", "triaxial")
 
 
-def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, conditions=None, mechanisms=None):
+def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, conditions=None, mechanisms=None,
+            overwrite=False):
     """A virtual lab test (UCS, Brazilian or triaxial) on the calibrated material; writes lab.json."""
     conditions, mechanisms = dict(conditions or {}), dict(mechanisms or {})
     if test not in LAB_TESTS:
@@ -338,15 +487,17 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     pick_radius = study.setups["pick"]["tip_radius_mm"] * units.MM
     mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick_radius)
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise RockcutError(f"--out {out_dir}: exists and is not a folder")
+    resolution = study.test_setup("linear_cut", fidelity)["resolution_mm"] * units.MM
+    key = input_hash(method=method, layer=layer, test=test, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
+                     resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver),
+                     calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1])
+    finished = guard_out_dir(out_dir, "lab.json", key, False, overwrite, log)
+    if finished is not None:
+        return finished
     started = utc_now()
     out_dir.mkdir(parents=True, exist_ok=True)
     cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
     _keep_calibration_beside(out_dir, cal_data)
-    resolution = study.test_setup("linear_cut", fidelity)["resolution_mm"] * units.MM
-    key = input_hash(test=test, material=material, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
-                     resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver))
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
                               resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)
@@ -386,12 +537,12 @@ def write_history(path, result):
         cols.append("chip_volume_cm3")
         series.append(np.asarray(chips) / units.CM3)
     data = np.column_stack(series) if len(result.displacement) else np.zeros((0, len(cols)))
-    tmp = Path(str(path) + ".tmp")
-    with open(tmp, "w", newline="") as fh:
+
+    def write(fh):
         w = csv.writer(fh)
         w.writerow(cols)
         for row in data:
             cells = [f"{x:.6g}" for x in row]
             cells[5], cells[6] = int(row[5]), int(row[6])
             w.writerow(cells)
-    os.replace(tmp, path)
+    _atomic_write(path, write, "--out")

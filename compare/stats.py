@@ -24,8 +24,8 @@ class Sample:
 def describe(values):
     x = np.asarray(values, dtype=float)
     n = x.size
-    if n == 0:
-        raise ValueError("no values to describe")
+    if n == 0:                 # a layer with no measured specimens: nothing to describe, said as such
+        return Sample(0, math.nan, math.nan, (math.nan, math.nan), math.nan)
     mean = float(x.mean())
     if n == 1:
         return Sample(1, mean, math.nan, (math.nan, math.nan), math.nan)

@@ -87,6 +87,10 @@ def paper_arithmetic(study):
     return out
 
 
+def _num(x, fmt):
+    return "-" if x is None or not math.isfinite(x) else format(x, fmt)
+
+
 def format_table(rows, arithmetic):
     head = (f"{'layer':<6}{'UCS':>8}{'BTS':>7}{'UCS/BTS':>8}{'Fmax':>7}{'95% CI':>14}{'CV':>6}"
             f"{'Evans':>7}{'Goktan':>7}{'R&L':>7}{'Evans':>7}{'Goktan':>7}{'R&L':>7}  {'class':<10}{'strict':<10}{'paper':<10}{'MC UCS':>8}")
@@ -96,10 +100,10 @@ def format_table(rows, arithmetic):
     for r in rows:
         e = r["empirical_fmax_kn"]["linear_cut"]
         e9 = r["empirical_fmax_kn"]["indentation_edge"]
-        ci = f"{r['fmax_ci95_kn'][0]:.2f}-{r['fmax_ci95_kn'][1]:.2f}"
+        ci = {0: "no specimens", 1: "n=1, no CI"}.get(r["n_specimens"], f"{r['fmax_ci95_kn'][0]:.2f}-{r['fmax_ci95_kn'][1]:.2f}")
         flag = " *" if r["classes_disagree"] else ""
         lines.append(f"{r['layer']:<6}{r['ucs_mpa']:>8.2f}{r['bts_mpa']:>7.2f}{r['ucs_bts_ratio']:>8.1f}"
-                     f"{r['fmax_kn']:>7.2f}{ci:>14}{r['fmax_cv']:>6.0%}"
+                     f"{_num(r['fmax_kn'], '.2f'):>7}{ci:>14}{_num(r['fmax_cv'], '.0%'):>6}"
                      f"{e['evans_1984']:>7.2f}{e['goktan_1997']:>7.2f}{e['roxborough_liu_1995']:>7.2f}"
                      f"{e9['evans_1984']:>7.2f}{e9['goktan_1997']:>7.2f}{e9['roxborough_liu_1995']:>7.2f}  "
                      f"{r['class']:<10}{(r['class_strict'] + flag):<10}{(r['published_class'] or '-'):<10}"
@@ -107,7 +111,7 @@ def format_table(rows, arithmetic):
     depth = rows[0]["empirical_fmax_kn"]["linear_cut"]["depth_mm"] if rows else math.nan
     edge = rows[0]["empirical_fmax_kn"]["indentation_edge"]["depth_mm"] if rows else math.nan
     lines.append("")
-    lines.append(f"Fmax: measured F-bar-max of the indentation specimens (mean, Student-t 95 % CI, CV).")
+    lines.append("Fmax: measured F-bar-max of the indentation specimens (mean, Student-t 95 % CI, CV).")
     lines.append(f"Evans / Goktan / R&L: empirical peak-force estimates (Evans 1984, Goktan 1997, Roxborough & Liu 1995) "
                  f"at d = {depth:g} mm (the linear cut's depth) and d = {edge:g} mm (the indentation's edge distance); "
                  f"orientation only, factor-of-two errors are usual.")

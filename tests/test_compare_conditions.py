@@ -148,7 +148,9 @@ def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
     runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "two", **QUIET)
     assert fake.CALLS["calibrate"] == 2
     # and a calibration.json left in the output folder by another resolution is not taken either
-    runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "one", **QUIET)
+    with pytest.raises(RockcutError, match="holds a dem indentation run of layer b .* with other inputs"):
+        runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "one", **QUIET)
+    runner.run_test(finer, "b", "dem", "indentation", "smoke", tmp_path / "one", overwrite=True, **QUIET)
     assert json.loads((tmp_path / "one" / "calibration.json").read_text())["resolution_mm"] == 1.5
     assert fake.CALLS["calibrate"] == 2
 
