@@ -27,12 +27,18 @@ class _Parser(argparse.ArgumentParser):
 
 def _study_cmd(args):
     from .case import load_study
+    from .lab_tests import reduction_report
     from .runner import write_json
-    from .study import format_table, paper_arithmetic, study_report
+    from .study import format_reduction, format_table, paper_arithmetic, study_report
     study = load_study(args.study)
     rows = study_report(study)
+    reduction = reduction_report(study)
     print(f"{study.name}: {len(rows)} layers, {len(study.specimens)} indentation specimens")
     print(format_table(rows, paper_arithmetic(study)))
+    if reduction:
+        print(format_reduction(reduction))
+        for r in rows:
+            r["lab_tests_reduction"] = reduction.get(r["layer"])
     if args.json:
         write_json(args.json, rows, "--json")
         print(f"wrote {args.json}")
@@ -47,6 +53,22 @@ def _conditions_and_mechanisms(args, study, solver=None):
         check_supported(args.method, solver, mechanisms)
         check_needs(mechanisms, conditions)
     return conditions, mechanisms
+
+
+def _init_cmd(args):
+    import shutil
+    from pathlib import Path
+    target = Path(args.dir)
+    if target.exists() and any(target.iterdir()):
+        raise RockcutError(f"init {target}: the folder exists and is not empty (nothing was written)")
+    source = Path(__file__).resolve().parent / "templates"
+    target.mkdir(parents=True, exist_ok=True)
+    for name in ("layers.toml", "setups.toml", "indentation.csv", "lab_tests.csv"):
+        shutil.copyfile(source / name, target / name)
+    print(f"wrote a study template in {target}: layers.toml (one example layer, commented), setups.toml, "
+          f"indentation.csv (measured specimens), lab_tests.csv (raw lab tests, optional)")
+    print(f"next: edit them, then rockcut study {target}")
+    return 0
 
 
 def _calibrate_cmd(args):
@@ -149,11 +171,23 @@ def _velocity(text):
     return value
 
 
+def _versions():
+    from importlib import metadata
+    parts = []
+    for dist in ("rockcut", "numba", "numpy", "scikit-fem"):
+        try:
+            parts.append(f"{dist} {metadata.version(dist)}")
+        except metadata.PackageNotFoundError:
+            parts.append(f"{dist} (not installed)")
+    return ", ".join(parts)
+
+
 def build_parser():
     p = _Parser(prog="rockcut", description=(
         "How hard is a rock to cut with a conical pick, and how fast will a roadheader cut it? "
         "rockcut reduces a study's lab data and runs the indentation and linear cutting tests with two "
         "independent models (bonded-particle DEM, continuum-damage FEM)."))
+    p.add_argument("--version", action="version", version=_versions())
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
@@ -165,6 +199,13 @@ def build_parser():
     s.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
     s.add_argument("--json", metavar="FILE", help="also write the table as JSON (a list of objects, one a layer)")
     s.set_defaults(func=_study_cmd)
+
+    i = sub.add_parser("init", help="write a study folder template (one layer) to start from",
+                       description="Write a study folder template: a commented layers.toml with one layer, "
+                                   "setups.toml, an example measured CSV and an example lab_tests.csv, which "
+                                   "rockcut study accepts as it is.")
+    i.add_argument("dir", metavar="DIR", help="a new (or empty) folder")
+    i.set_defaults(func=_init_cmd)
 
     def solver_args(q, method=True):
         q.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")

@@ -11,8 +11,10 @@ class ProgressPrinter:
     On a terminal it rewrites one line; otherwise (logs, CI) it prints a line every `every_s` seconds.
     """
 
-    def __init__(self, label, stream=None, every_s=5.0):
+    def __init__(self, label, stream=None, every_s=5.0, upper_bound=False):
         self.label = label
+        # a test that stops at its first chip ends at an unknown step: its time left is at most the estimate
+        self.upper_bound = upper_bound
         self.stream = stream or sys.stderr
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.every_s = 0.25 if self.tty else every_s
@@ -28,7 +30,9 @@ class ProgressPrinter:
         frac = step / total_steps if total_steps else 0.0
         left = elapsed_s * (1.0 - frac) / frac if frac > 0 else float("nan")
         line = (f"{self.label}: step {step}/{total_steps} ({frac:5.1%})  travel {displacement * 1e3:6.2f} mm  "
-                f"F {force / 1e3:7.3f} kN  {elapsed_s:7.1f} s elapsed  ~{_fmt(left)} left")
+                f"F {force / 1e3:7.3f} kN  {elapsed_s:7.1f} s elapsed  "
+                f"{'at most ' if self.upper_bound else '~'}{_fmt(left)} left"
+                f"{' (stops at the first chip)' if self.upper_bound else ''}")
         if self.tty:
             self.stream.write("\r" + line + "\033[K")
         else:

@@ -388,7 +388,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
     _keep_calibration_beside(out_dir, cal_data)
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
-    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
+    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}", upper_bound=test == "indentation")
     result = runner(material, pick, setup, mechanisms=mechs, out_dir=str(out_dir), progress=printer, resume=resume,
                     elastic=elastic)
     printer.done()
@@ -412,6 +412,8 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "provenance": provenance(solver, key, started),
     }
     summary["warnings"] = run_warnings(summary, cfg)
+    if not result.interrupted and (out_dir / "checkpoint.npz").is_file():
+        (out_dir / "checkpoint.npz").unlink()          # finished: nothing is left to resume
     write_json(out_dir / "result.json", summary)
     write_history(out_dir / "history.csv", result)
     for w in summary["warnings"]:

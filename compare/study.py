@@ -127,3 +127,21 @@ def format_table(rows, arithmetic):
         for a in arithmetic:
             lines.append(f"  {a['layer']}: {a['note']}")
     return "\n".join(lines)
+
+
+def format_reduction(report):
+    """lab_tests.csv reduced by Eq. 1-4, beside the values layers.toml gives."""
+    lines = ["", "lab_tests.csv reduced by Eq. 1-4 (beside layers.toml):"]
+    for layer, entry in report.items():
+        parts = []
+        for key, label in (("ucs_mpa", "UCS"), ("bts_mpa", "BTS"), ("cohesion_mpa", "c"),
+                           ("friction_angle_deg", "phi")):
+            e = entry[key]
+            if e["reduced"] is None:
+                continue
+            rel = "" if e["rel"] is None else f" ({e['rel']:+.1%})"
+            parts.append(f"{label} {e['reduced']:.2f} vs {e['layers_toml']:g}{rel}")
+        n = entry["counts"]
+        lines.append(f"  {layer}: " + ("; ".join(parts) if parts else "no lab tests") +
+                     f"  [n = {n['n_ucs']} UCS, {n['n_bts']} BTS, {n['n_triaxial']} triaxial]")
+    return "\n".join(lines)

@@ -280,3 +280,45 @@ def test_fuzz_layers_toml(tmp_path, key, value, encoding):
     except CaseError as exc:
         assert "\n" not in str(exc).strip() or "<syntax>" in str(exc)
         assert "layers.toml" in str(exc)
+
+
+# ------------------------------------------------------------------ the user's own data
+def test_init_writes_a_study_that_study_accepts(tmp_path):
+    from compare.cli import main
+    target = tmp_path / "mine"
+    assert main(["init", str(target)]) == 0
+    study = load_study(target)
+    assert list(study.layers) == ["L1"] and len(study.specimens) == 3
+    assert main(["study", str(target)]) == 0
+    assert main(["init", str(target)]) == 1               # never writes over a study
+
+
+def test_lab_tests_are_reduced_by_eq_1_to_4(tmp_path):
+    import math
+    from compare.lab_tests import reduction_report
+    folder = _copy(tmp_path)
+    area = math.pi * 0.025 ** 2
+    c, phi = 4.70, 42.52                                    # layer b's (c, phi): sigma1 = sigma0 + k sigma3
+    s = math.sin(math.radians(phi))
+    k, sigma0 = (1 + s) / (1 - s), 2 * c * math.cos(math.radians(phi)) / (1 - s)
+    rows = ["layer,specimen,test,diameter_mm,height_mm,peak_load_kn,confining_stress_mpa",
+            f"b,U1,ucs,50,100,{21.0e6 * area / 1e3:.4f},", f"b,U2,ucs,50,100,{21.7e6 * area / 1e3:.4f},",
+            f"b,B1,bts,50,25,{4.13e6 * math.pi * 0.05 * 0.025 / 2 / 1e3:.4f},"]
+    rows += [f"b,T{i},triaxial,50,100,{(sigma0 + k * s3) * 1e6 * area / 1e3:.5f},{s3}" for i, s3 in enumerate((2, 5, 10))]
+    (folder / "lab_tests.csv").write_text("\n".join(rows) + "\n")
+    rep = reduction_report(load_study(folder))
+    b = rep["b"]
+    assert b["ucs_mpa"]["reduced"] == pytest.approx(21.35, rel=1e-4)
+    assert b["bts_mpa"]["reduced"] == pytest.approx(4.13, rel=1e-4) and b["bts_mpa"]["rel"] == pytest.approx(0, abs=1e-4)
+    assert b["friction_angle_deg"]["reduced"] == pytest.approx(42.52, abs=1e-3)
+    assert b["cohesion_mpa"]["reduced"] == pytest.approx(4.70, rel=1e-4)
+    assert rep["a"]["counts"] == {"n_ucs": 0, "n_bts": 0, "n_triaxial": 0}
+
+
+def test_lab_tests_bad_row_is_named(tmp_path):
+    folder = _copy(tmp_path)
+    (folder / "lab_tests.csv").write_text("layer,specimen,test,diameter_mm,height_mm,peak_load_kn,confining_stress_mpa\n"
+                                          "b,T1,triaxial,50,100,40,\n")
+    from compare.lab_tests import reduction_report
+    with pytest.raises(CaseError, match=r"lab_tests.csv: field 'line 2.confining_stress_mpa' = None: missing"):
+        reduction_report(load_study(folder))
