@@ -1,0 +1,267 @@
+"""Batches of runs through Dask: a local cluster by default, an existing cluster by its address.
+
+A batch is a list of `Job`s (a test run or a virtual lab test of one layer, method, fidelity, seed, with its
+conditions and mechanisms). Each job has a key, the hash of everything that changes its result, and its
+result is cached on the caller's disk under that key, so that
+- jobs with the same inputs share one run;
+- an interrupted batch resumes without re-running what finished;
+- a cluster needs no shared disk: a worker runs in a private folder and sends back the result and its
+  small files (result.json, history.csv), which the caller stores.
+Calibrations are made first (one per layer, method, fidelity and seed) and sent with each run, so that no
+worker calibrates on its own. A failed job is reported with its error and does not stop the others.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from .errors import RockcutError
+from .provenance import input_hash
+
+CONNECT_TIMEOUT_S = 10
+
+
+@dataclasses.dataclass(frozen=True)
+class Job:
+    kind: str                         # "run" (indentation / linear_cut) or "lab" (ucs / bts / triaxial)
+    study: str                        # the study folder
+    layer: str
+    method: str
+    test: str
+    fidelity: str
+    seed: int = 0
+    velocity: float | None = None
+    elastic: bool = False
+    conditions: tuple = ()            # sorted (column, value) pairs, user units
+    mechanisms: tuple = ()            # sorted (name, theta or None) pairs
+
+    @classmethod
+    def make(cls, kind, study, layer, method, test, fidelity, seed=0, velocity=None, elastic=False,
+             conditions=None, mechanisms=None):
+        return cls(kind, str(Path(study).resolve()), layer, method, test, fidelity, seed, velocity, elastic,
+                   tuple(sorted((conditions or {}).items())), tuple(sorted((mechanisms or {}).items())))
+
+    @property
+    def label(self):
+        extra = "".join(f" {k}={v}" for k, v in self.conditions)
+        extra += "".join(f" +{k}" + ("" if v is None else f"={v:g}") for k, v in self.mechanisms)
+        return f"{self.method} {self.test} {self.layer} {self.fidelity} s{self.seed}{extra}"
+
+
+def job_key(job, study=None):
+    """The job's input hash, the same one the run writes into its result.json (so caches agree)."""
+    from . import runner
+    from .case import load_study
+    study = study or load_study(job.study)
+    solver = runner.solver_module(job.method)
+    cal = runner._calibration_key(study, job.layer, job.method, job.fidelity, job.seed, solver)[1]
+    return input_hash(job=dataclasses.asdict(job) | {"study": Path(job.study).name}, calibration=cal,
+                      solver_code=runner.code_fingerprint(solver))
+
+
+def _quiet(*args, **kwargs):
+    pass
+
+
+def execute(job_fields, calibration=None):
+    """Run one job in a private folder (on a worker, or in this process); return its result and files."""
+    from . import runner
+    from .case import load_study
+    job = Job(**{k: tuple(tuple(p) for p in v) if k in ("conditions", "mechanisms") else v
+                 for k, v in job_fields.items()})
+    study = load_study(job.study)
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="rockcut-job-") as tmp:
+        out = Path(tmp) / "run"
+        out.mkdir()
+        if calibration is not None:
+            runner.write_json(out / "calibration.json", calibration)
+        if job.kind == "calibrate":
+            data, _ = runner.calibration(study, job.layer, job.method, job.fidelity, job.seed, out, _quiet)
+            return {"result": data, "files": {}, "wall_s": time.monotonic() - t0}
+        if job.kind == "lab":
+            result = runner.run_lab(study, job.layer, job.method, job.test, job.fidelity, out, job.seed, _quiet,
+                                    dict(job.conditions), dict(job.mechanisms))
+        else:
+            result = runner.run_test(study, job.layer, job.method, job.test, job.fidelity, out, job.velocity,
+                                     job.seed, job.elastic, False, _quiet, dict(job.conditions), dict(job.mechanisms))
+        files = {p.name: p.read_text() for p in out.iterdir() if p.suffix in (".json", ".csv")}
+        return {"result": json.loads(json.dumps(result, default=str)), "files": files,
+                "wall_s": time.monotonic() - t0}
+
+
+def cache_dir():
+    root = os.environ.get("ROCKCUT_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "rockcut")
+    return Path(root) / "runs"
+
+
+def cached(key):
+    path = cache_dir() / key / "result.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _store(key, payload):
+    from .runner import write_json
+    folder = cache_dir() / key
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in payload["files"].items():
+        if name != "result.json":
+            (folder / name).write_text(text)
+    write_json(folder / "result.json", payload["result"])      # last: its presence marks the job done
+
+
+def connect(scheduler=None, workers=None):
+    """A dask Client: to `scheduler` (an address, with a timeout) or to a new local cluster with one worker per
+    core (or `workers`), one thread each, numba held to one thread per worker."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:                                  # pragma: no cover - a declared dependency
+        raise RockcutError(f"batches need dask.distributed ({exc})") from None
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError) as exc:
+            raise RockcutError(f"--scheduler {scheduler}: cannot connect within {CONNECT_TIMEOUT_S} s "
+                               f"({type(exc).__name__})") from None
+    n = workers or os.cpu_count() or 1
+    if not (isinstance(n, int) and 1 <= n <= 256):
+        raise RockcutError(f"--workers {n!r}: expected an integer in [1, 256]")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           worker_kwargs={"env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}},
+                           silence_logs=40)
+    return Client(cluster, timeout=CONNECT_TIMEOUT_S)
+
+
+def run_batch(jobs, *, scheduler=None, workers=None, client=None, progress=True, label="batch"):
+    """Run `jobs` (cached ones are not run again); return (results, stats).
+
+    results: one dict per job, in order: {"job", "key", "result" or None, "error" or None, "cached"}.
+    stats: {"runs", "cached", "failed", "interrupted", "wall_s", "calibrations"}.
+    """
+    from .case import load_study
+    t0 = time.monotonic()
+    jobs = list(jobs)
+    studies = {}
+    keys = []
+    for job in jobs:
+        study = studies.setdefault(job.study, load_study(job.study))
+        keys.append(job_key(job, study))
+    entries = [{"job": job, "key": key, "result": cached(key), "error": None, "cached": False} for job, key in
+               zip(jobs, keys)]
+    for e in entries:
+        e["cached"] = e["result"] is not None
+    todo = {}
+    for e in entries:
+        if not e["cached"]:
+            todo.setdefault(e["key"], e["job"])
+    stats = {"runs": 0, "cached": sum(e["cached"] for e in entries), "failed": 0, "interrupted": False,
+             "calibrations": 0}
+    if todo:
+        own = client is None
+        client = client or connect(scheduler, workers)
+        try:
+            stats["calibrations"] = _run_jobs(client, todo, studies, progress, label)
+        except KeyboardInterrupt:
+            stats["interrupted"] = True
+        finally:
+            if own:
+                cluster = getattr(client, "cluster", None)
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+        for e in entries:
+            if e["result"] is None:
+                e["result"] = cached(e["key"])
+                failure = _FAILURES.pop(e["key"], None)
+                if failure:
+                    e["error"] = failure
+        stats["runs"] = sum(1 for k in todo if cached(k) is not None)
+        stats["failed"] = sum(1 for e in entries if e["error"])
+    stats["wall_s"] = time.monotonic() - t0
+    return entries, stats
+
+
+_FAILURES = {}
+
+
+def _run_jobs(client, todo, studies, progress, label):
+    from distributed import as_completed
+
+    from . import runner
+    # calibrations first: one per (layer, method, fidelity, seed), made on a worker, kept in the caller's cache
+    cal_jobs = {}
+    for job in todo.values():
+        cal_jobs.setdefault((job.study, job.layer, job.method, job.fidelity, job.seed), job)
+    calibrations, n_cal = {}, 0
+    pending = {}
+    for ident, job in cal_jobs.items():
+        study = studies[job.study]
+        got = runner.cached_calibration(study, job.layer, job.method, job.fidelity, job.seed)
+        if got is not None:
+            calibrations[ident] = got[0]
+        else:
+            cal = dataclasses.replace(job, kind="calibrate")
+            pending[client.submit(execute, dataclasses.asdict(cal), pure=False)] = ident
+    for fut in as_completed(list(pending)):
+        ident = pending[fut]
+        data = fut.result()["result"]
+        study = studies[ident[0]]
+        solver = runner.solver_module(ident[2])
+        name, _ = runner._calibration_key(study, ident[1], ident[2], ident[3], ident[4], solver)
+        runner._cache_dir().mkdir(parents=True, exist_ok=True)
+        runner.write_json(runner._cache_dir() / name, data)
+        calibrations[ident] = data
+        n_cal += 1
+    futures = {}
+    for key, job in todo.items():
+        cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
+        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False, key=f"{label}-{key}")] = key
+    bar = _bar(progress, label, len(futures))
+    try:
+        for fut in as_completed(list(futures)):
+            key = futures[fut]
+            try:
+                payload = fut.result()
+            except Exception as exc:                      # a failed run is named and does not stop the others
+                _FAILURES[key] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            else:
+                _store(key, payload)
+            if bar:
+                bar.advance()
+    except KeyboardInterrupt:
+        for fut in futures:
+            fut.cancel()
+        raise
+    finally:
+        if bar:
+            bar.stop()
+    return n_cal
+
+
+class _bar:
+    """One rich progress bar with an ETA over the batch's runs."""
+
+    def __new__(cls, progress, label, total):
+        if not progress or total == 0:
+            return None
+        return super().__new__(cls)
+
+    def __init__(self, progress, label, total):
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
+        self.p = Progress("[bold]{task.description}", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                          "eta", TimeRemainingColumn(), transient=False)
+        self.task = self.p.add_task(label, total=total)
+        self.p.start()
+
+    def advance(self):
+        self.p.advance(self.task)
+
+    def stop(self):
+        self.p.stop()

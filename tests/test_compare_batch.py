@@ -1,0 +1,63 @@
+"""Batches through Dask: cached by input hash in the caller's cache, resumable, failures named."""
+import sys
+
+import pytest
+
+from compare import batch, runner
+
+import fake_solver
+from conftest import STUDY
+
+
+@pytest.fixture
+def fake(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
+    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
+    fake_solver.CALLS["calibrate"] = 0
+    fake_solver.INTERRUPT_AT["step"] = None
+    return fake_solver
+
+
+@pytest.fixture
+def client():
+    from distributed import Client
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    yield c
+    c.close()
+
+
+def test_batch_runs_shares_and_caches(fake, client):
+    jobs = [batch.Job.make("run", STUDY, "b", "dem", "indentation", "smoke", conditions={"water_state": w},
+                           mechanisms={"moisture": None}) for w in ("dry", "saturated", "saturated")]
+    results, stats = batch.run_batch(jobs, client=client, progress=False)
+    assert stats["runs"] == 2 and stats["cached"] == 0 and stats["calibrations"] == 1
+    dry, wet, wet2 = (r["result"]["fmax_kn"] for r in results)
+    assert wet == wet2 == pytest.approx(0.77 * dry)
+    assert fake.CALLS["calibrate"] == 1
+    again, stats2 = batch.run_batch(jobs, client=client, progress=False)
+    assert stats2["runs"] == 0 and stats2["cached"] == 3
+    assert [r["result"]["fmax_kn"] for r in again] == [dry, wet, wet2]
+
+
+def test_a_failed_job_is_named_and_the_others_finish(fake, client, monkeypatch):
+    original = fake.run_indentation
+
+    def flaky(material, pick, setup, *, mechanisms=(), **kw):
+        if mechanisms:
+            raise RuntimeError("solver blew up")
+        return original(material, pick, setup, mechanisms=mechanisms, **kw)
+    monkeypatch.setattr(fake, "run_indentation", flaky)
+    jobs = [batch.Job.make("run", STUDY, "b", "dem", "indentation", "smoke"),
+            batch.Job.make("run", STUDY, "b", "dem", "indentation", "smoke", conditions={"water_state": "saturated"},
+                           mechanisms={"moisture": None})]
+    results, stats = batch.run_batch(jobs, client=client, progress=False)
+    assert results[0]["result"] is not None and results[0]["error"] is None
+    assert results[1]["result"] is None and "RuntimeError: solver blew up" in results[1]["error"]
+    assert stats["failed"] == 1
+
+
+def test_unreachable_scheduler_is_one_line():
+    from compare.errors import RockcutError
+    with pytest.raises(RockcutError, match=r"--scheduler tcp://127.0.0.1:9: cannot connect within 10 s"):
+        batch.connect("tcp://127.0.0.1:9")
