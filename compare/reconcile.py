@@ -66,9 +66,14 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
             if lay.field_rate:
                 comp["icr_vs_field"] = {"sim": lc["icr_m3_h"], "field": lay.field_rate["cutting_rate_m3_h"],
                                         "rel": _rel(lc["icr_m3_h"], lay.field_rate["cutting_rate_m3_h"])}
-        fmax = entry.get("linear_cut", entry.get("indentation", {})).get("fmax_kn")
+        if "linear_cut" in entry:
+            entry["linear_cut_vs_empirical"] = _empirical_beside(study, lay, entry["linear_cut"])
+        # Table 6 classifies by the indentation's F-max (with UCS); the linear cut's F-bar-max at 2 mm is another
+        # test's force and would read "easy" for every layer. SE comes from the linear cut where it was run.
+        fmax = entry.get("indentation", {}).get("fmax_kn")
         se = entry.get("linear_cut", {}).get("se_kwh_m3")
         entry["class"] = classify(lay.ucs_mpa, fmax, se if se is not None and math.isfinite(se) else None)
+        entry["class"]["fmax_from"] = "indentation" if fmax is not None else "none (no indentation run)"
         report["methods"][method] = entry
     if len(methods) == 2 and not report["interrupted"]:
         a, b = (report["methods"][m] for m in methods)
@@ -82,6 +87,20 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
     else:
         log(format_reconciliation(report))
     return report
+
+
+def _empirical_beside(study, lay, lc):
+    """The linear cut's F-bar-max beside the empirical peak-force estimates at the same depth of cut."""
+    from . import units
+    from .empirical import all_estimates
+    pick = study.setups["pick"]
+    depth_mm = study.setups["linear_cut"]["depth_of_cut_mm"]
+    est = all_estimates(lay.bts_mpa * units.MPA, lay.ucs_mpa * units.MPA, depth_mm * units.MM, pick["tip_angle_deg"],
+                        pick["friction"])
+    return {"depth_mm": depth_mm, "sim_fmax_kn": lc["fmax_kn"],
+            "estimates_kn": {k: v / units.KN for k, v in est.items()},
+            "rel": {k: _rel(lc["fmax_kn"], v / units.KN) for k, v in est.items()},
+            "label": "empirical peak-force formulas (orientation only: factor-of-two errors are usual)"}
 
 
 def _pct(x):
@@ -114,8 +133,13 @@ def format_reconciliation(report):
                     for k, v in comp.items() if k != "icr_vs_field"))
                 if "icr_vs_field" in comp:
                     lines.append(f"    ICR vs the field's {comp['icr_vs_field']['field']:g} m3/h: {_pct(comp['icr_vs_field']['rel'])}")
+            emp = e.get("linear_cut_vs_empirical")
+            if emp:
+                lines.append(f"    F-bar-max vs the {emp['label']} at {emp['depth_mm']:g} mm: " + ", ".join(
+                    f"{k} {v:.2f} kN ({_pct(emp['rel'][k])})" for k, v in emp["estimates_kn"].items()))
         c = e["class"]
-        lines.append(f"    class from the simulated numbers: {c['class']} (strict: {c['class_strict']})")
+        lines.append(f"    class from the simulated numbers (Table 6 rule, UCS and the indentation F-max): {c['class']} "
+                     f"(strict, with SE: {c['class_strict']})")
     if "between_methods" in report:
         for test, d in report["between_methods"].items():
             a, b = report["methods"]

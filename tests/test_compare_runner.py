@@ -80,3 +80,25 @@ def test_reconcile_reports_each_disagreement(study, fake, tmp_path):
     assert "icr_vs_field" in comp
     assert (tmp_path / "reconcile.json").is_file()
     assert any("OUTSIDE" in ln or "inside" in ln for ln in lines)
+
+
+def test_reconcile_classifies_by_the_indentation_fmax(study, fake, tmp_path):
+    """Table 6 uses the indentation F-max. The stand-in's indentation peak (~2.0 kN, just under the 2 kN band edge)
+    and its linear cut's F-bar-max (1.6 kN) are both 'easy' for b; push the indentation force up and the class
+    must follow it, whatever the linear cut says."""
+    from compare.reconcile import reconcile_layer
+    original = fake.run_indentation
+
+    def stronger(*args, **kwargs):
+        res = original(*args, **kwargs)
+        res.force_cutting[:] *= 1.6                 # peak ~3.2 kN: 'middle' by F-max
+        return res
+    fake.run_indentation = stronger
+    try:
+        rep = reconcile_layer(study, "b", methods=("dem",), fidelity="coarse", out_dir=tmp_path, log=lambda *a: None)
+    finally:
+        fake.run_indentation = original
+    c = rep["methods"]["dem"]["class"]
+    assert c["levels"]["fmax_kn"] == "middle" and c["class"] == "middle" and c["fmax_from"] == "indentation"
+    emp = rep["methods"]["dem"]["linear_cut_vs_empirical"]
+    assert emp["depth_mm"] == 2.0 and set(emp["estimates_kn"]) == {"evans_1984", "goktan_1997", "roxborough_liu_1995"}
