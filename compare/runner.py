@@ -360,6 +360,18 @@ def guard_out_dir(out_dir, result_name, key, resume, overwrite, log=print):
     return None
 
 
+def _start(study, layer, method, fidelity, seed, out_dir, result_name, key, resume, overwrite, log):
+    """The output folder's rules, then the calibration: (finished result or None, start time, calibration, material)."""
+    finished = guard_out_dir(out_dir, result_name, key, resume, overwrite, log)
+    if finished is not None:
+        return finished, None, None, None
+    started = utc_now()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
+    _keep_calibration_beside(out_dir, cal_data)
+    return None, started, cal_data, material
+
+
 def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=0, elastic=False, resume=False,
              log=print, conditions=None, mechanisms=None, overwrite=False):
     """Run `test` on `layer` with `method`; write result.json and history.csv.
@@ -380,13 +392,10 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
                      mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
                                                                                      seed, solver)[1],
                      solver_code=code_fingerprint(solver))
-    finished = guard_out_dir(out_dir, "result.json", key, resume, overwrite, log)
+    finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "result.json",
+                                                   key, resume, overwrite, log)
     if finished is not None:
         return finished
-    started = utc_now()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
-    _keep_calibration_beside(out_dir, cal_data)
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}", upper_bound=test == "indentation")
     result = runner(material, pick, setup, mechanisms=mechs, out_dir=str(out_dir), progress=printer, resume=resume,
@@ -493,13 +502,10 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     key = input_hash(method=method, layer=layer, test=test, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
                      resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver),
                      calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1])
-    finished = guard_out_dir(out_dir, "lab.json", key, False, overwrite, log)
+    finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "lab.json",
+                                                   key, False, overwrite, log)
     if finished is not None:
         return finished
-    started = utc_now()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
-    _keep_calibration_beside(out_dir, cal_data)
     printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
                               resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)

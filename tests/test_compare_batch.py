@@ -1,22 +1,11 @@
 """Batches through Dask: cached by input hash in the caller's cache, resumable, failures named."""
-import sys
 
 import pytest
 
-from compare import batch, runner
+from compare import batch
 
-import fake_solver
 from conftest import STUDY
 
-
-@pytest.fixture
-def fake(monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
-    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
-    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
-    fake_solver.CALLS["calibrate"] = 0
-    fake_solver.INTERRUPT_AT["step"] = None
-    return fake_solver
 
 
 @pytest.fixture

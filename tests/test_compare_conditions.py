@@ -1,7 +1,6 @@
 """Test conditions and mechanisms through compare: declared once, recorded, used or refused before any work."""
 import json
 import shutil
-import sys
 
 import pytest
 
@@ -10,20 +9,10 @@ from compare.conditions import parse_conditions, parse_mechanisms
 from compare.errors import RockcutError
 from compare.inputs import MECHANISMS
 
-import fake_solver
 from conftest import STUDY
 
 QUIET = dict(log=lambda *a: None)
 
-
-@pytest.fixture
-def fake(monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
-    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
-    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
-    fake_solver.CALLS["calibrate"] = 0
-    fake_solver.INTERRUPT_AT["step"] = None
-    return fake_solver
 
 
 def test_condition_without_its_mechanism_is_recorded_and_changes_nothing(study, fake, tmp_path):

@@ -1,24 +1,13 @@
 """The solver plumbing of compare (docs/solver-api.md) driven by a closed-form stand-in solver."""
 import csv
 import json
-import sys
 
 import pytest
 
 from compare import runner
 from compare.errors import RockcutError
 
-import fake_solver
 
-
-@pytest.fixture
-def fake(monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
-    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
-    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
-    fake_solver.CALLS["calibrate"] = 0
-    fake_solver.INTERRUPT_AT["step"] = None
-    return fake_solver
 
 
 def test_run_writes_result_and_history(study, fake, tmp_path):

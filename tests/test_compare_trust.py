@@ -13,21 +13,16 @@ from compare import runner
 from compare.case import load_study
 from compare.errors import CaseError, RockcutError
 
-import fake_solver
 from conftest import ROOT, STUDY
 
 QUIET = dict(log=lambda *a: None)
 
 
 @pytest.fixture
-def fake(monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
-    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
-    monkeypatch.setitem(runner.METHODS, "fem", "fake_solver")
-    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
-    fake_solver.CALLS["calibrate"] = 0
-    fake_solver.INTERRUPT_AT["step"] = None
-    return fake_solver
+def fake(fake, monkeypatch):
+    from compare import runner
+    monkeypatch.setitem(runner.METHODS, "fem", "fake_solver")       # the stand-in answers for both methods
+    return fake
 
 
 def _copy(tmp_path):
