@@ -22,6 +22,7 @@ from .errors import RockcutError
 from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LAYER_FIELDS, LINEAR_CUT_FIELDS, MICRO_FIELDS, PICK_FIELDS
 from .metrics import summarize_indentation, summarize_linear_cut
 from .progress import ProgressPrinter
+from .verification import elastic_cone_check
 from .provenance import code_fingerprint, input_hash, provenance, utc_now
 
 METHODS = {"dem": "demcut", "fem": "femcut"}
@@ -420,6 +421,10 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "input_hash": key,
         "provenance": provenance(solver, key, started),
     }
+    if elastic and test == "indentation":
+        summary["elastic_check"] = elastic_cone_check(
+            result.displacement, result.force_cutting, young=cal_data["e_gpa"] * units.GPA, poisson=lay.poisson,
+            tip_angle_deg=pick.tip_angle_deg, tip_radius=pick.tip_radius)
     summary["warnings"] = run_warnings(summary, cfg)
     if not result.interrupted and (out_dir / "checkpoint.npz").is_file():
         (out_dir / "checkpoint.npz").unlink()          # finished: nothing is left to resume
@@ -432,6 +437,11 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         f"{summary['n_bodies']} bodies, {summary['wall_s']:.1f} s wall")
     log(f"  fmax {summary['fmax_kn']:.3f} kN  fpeak {summary['fpeak_kn']:.3f} kN  fmean {summary['fmean_kn']:.3f} kN  "
         f"V {summary['volume_cm3']:.3f} cm3  SE {summary['se_kwh_m3']:.2f} kWh/m3  -> {out_dir}/result.json")
+    check = summary.get("elastic_check")
+    if check:
+        log(f"  elastic cone vs Sneddon over {check['range_mm'][0]:.2f}-{check['range_mm'][1]:.1f} mm (E "
+            f"{check['young_gpa']:.2f} GPa of the calibration): exponent {check['exponent']:.2f} (2 +- 0.3), "
+            f"F / Sneddon {check['ratio']:.2f} (1 +- 0.25): {'within' if check['within'] else 'OUTSIDE'}")
     if mechanisms:
         log("  mechanisms: " + ", ".join(f"{k}" + ("" if v is None else f"={v:g}")
                                          for k, v in mechanisms_record(mechanisms).items()))

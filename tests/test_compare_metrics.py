@@ -78,3 +78,23 @@ def test_indentation_fmax_reads_a_chip_from_chip_volume_not_from_a_crushing_drop
     # below the 15 %-of-maximum drop that counts)
     fmax, i, chipped = metrics.indentation_fmax(f, 0.3)
     assert chipped and fmax == pytest.approx(2000.0)
+
+
+def test_elastic_cone_check_recovers_sneddon():
+    """A force that is exactly Sneddon's for the virtual apex depth gives exponent 2 and ratio 1; a stiff,
+    shallow curve (1.6 x, F ~ h^1.5) is flagged outside."""
+    import math
+    import numpy as np
+    from compare.verification import elastic_cone_check, sneddon_force
+    d = np.linspace(0.0, 3.2e-3, 321)
+    r_t, alpha = 0.5e-3, 40.0
+    apex = r_t * (1 / math.sin(math.radians(alpha)) - 1)
+    exact = sneddon_force(3.1e9, 0.22, alpha, d + apex)
+    ok = elastic_cone_check(d, exact, young=3.1e9, poisson=0.22, tip_angle_deg=80.0, tip_radius=r_t)
+    assert ok["exponent"] == pytest.approx(2.0, abs=1e-9) and ok["ratio"] == pytest.approx(1.0, abs=1e-9)
+    assert ok["within"]
+    stiff = 1.6 * exact[-1] * ((d + apex) / (d[-1] + apex)) ** 1.5
+    bad = elastic_cone_check(d, stiff, young=3.1e9, poisson=0.22, tip_angle_deg=80.0, tip_radius=r_t)
+    assert bad["exponent"] == pytest.approx(1.5, abs=1e-6) and not bad["within"]
+    assert elastic_cone_check(d[:100], exact[:100], young=3.1e9, poisson=0.22, tip_angle_deg=80.0,
+                              tip_radius=r_t) is None       # never reached 3 mm
