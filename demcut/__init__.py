@@ -1,7 +1,8 @@
 """demcut: a bonded-particle discrete element solver (numba) for conical-pick rock cutting.
 
 Public API (docs/solver-api.md): Material, Pick, IndentationSetup, LinearCutSetup, calibrate,
-run_indentation, run_linear_cut, RunResult, Calibration.
+run_indentation, run_linear_cut, RunResult, Calibration; MECHANISMS and virtual_test
+(docs/mechanisms.md).
 """
 import os as _os
 
@@ -18,8 +19,11 @@ from .params import Material, Pick, IndentationSetup, LinearCutSetup
 from .result import RunResult
 from .calibrate import calibrate, Calibration, table5_material, material_from_micro_properties
 from .cutting import run_indentation, run_linear_cut
+from .mechanisms import MECHANISMS, Confinement, Moisture, Joints, Wear, Rate
+from .virtual_tests import virtual_test, LabResult
 
 __version__ = "0.2.0"
 
 __all__ = ["material_from_micro_properties", "Material", "Pick", "IndentationSetup", "LinearCutSetup", "RunResult", "Calibration",
-           "calibrate", "table5_material", "run_indentation", "run_linear_cut"]
+           "calibrate", "table5_material", "run_indentation", "run_linear_cut", "MECHANISMS", "Confinement",
+           "Moisture", "Joints", "Wear", "Rate", "virtual_test", "LabResult"]

@@ -15,32 +15,64 @@ from pathlib import Path
 import numpy as np
 
 from . import checkpoint
+from . import mechanisms as M
 from .engine import Simulation, material_par
 from .fragments import detached_mask
 from .output import write_snapshot, write_history_csv
 from .packing import PackingSpec, get_packing, overlap_stats
 from .result import RunResult
-from .walls import cone_distance
+from .mechanisms.wear import flat_geometry, lowest_point
+from .walls import pick_distance
 
 FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
 
 
-def _pick_top_radius(pick, height):
-    """Radius of the pick surface at `height` above the lowest tip point."""
+def _pick_top_radius(pick, height, s_low=None):
+    """Radius of the pick surface at `height` above the lowest tip point (s_low: its axial position
+    from the tip sphere's centre; -tip_radius without a worn flat)."""
     al = math.radians(pick.tip_angle_deg / 2)
-    s = height - pick.tip_radius
+    s = height - pick.tip_radius if s_low is None else s_low + height
     return (pick.tip_radius + s * math.sin(al)) / math.cos(al)
 
 
-def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety, packing=None):
+def _flat(pick, mechs):
+    """(s_f, rho_f) of the pick's worn flat ((0, 0): none)."""
+    if "wear" not in mechs:
+        return 0.0, 0.0
+    return flat_geometry(pick.tip_angle_deg / 2, pick.tip_radius, mechs["wear"].flat_diameter)
+
+
+def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety, packing=None, mechs=None,
+           frame_shift=(0.0, 0.0, 0.0)):
     pk = packing if packing is not None else get_packing(spec)
     sim = Simulation(pk.pos, pk.radius, material.density * mass_scaling,
                      material_par(material, damping=damping, elastic=elastic))
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=material.bond_range, tensile=material.bond_tensile_strength,
              cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng)
+    if mechs and "joints" in mechs:
+        mechs["joints"].apply(sim, frame_shift=frame_shift, porosity=pk.porosity)
+        sim.rebuild()
     sim.dt = sim.critical_dt(dt_safety)
     return sim, pk
+
+
+def _resuming(out_dir, resume):
+    return bool(resume and out_dir and (Path(out_dir) / "checkpoint.npz").exists())
+
+
+def _confine(sim, mechs, candidates, resuming):
+    """Confinement on: load the lateral faces and equilibrate (before the pick is placed); returns the
+    per-chunk update (None when off). The pressure's work is external work in the energy balance."""
+    if "confinement" not in mechs:
+        return None
+    conf = mechs["confinement"]
+    if not resuming:
+        sim.confinement_steps = conf.equilibrate(sim, candidates)
+
+    def update():
+        conf.update(sim, candidates)
+    return update
 
 
 def _fix_layer(sim, mask):
@@ -49,9 +81,12 @@ def _fix_layer(sim, mask):
 
 
 def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, out_dir, progress,
-           record_every, vtk_at, hist, meta, t_prev, chip_volume=None, after_chip=0.0):
-    """Run to total_steps in chunks. With chip_volume (indentation): stop `after_chip` of pick travel
-    after the first detached body of at least chip_volume bulk volume (the first chip) appears."""
+           record_every, vtk_at, hist, meta, t_prev, chip_volume=None, after_chip=0.0, drop_fraction=None,
+           before_chunk=None):
+    """Run to total_steps in chunks. With chip_volume (indentation): after the first detached body of
+    at least chip_volume bulk volume (the first chip) appears, stop once the force falls below
+    (1 - drop_fraction) x its peak so far, or `after_chip` of pick travel after the chip, whichever
+    comes first. The cut volume is recorded raw (no running maximum), so an accounting error shows."""
     t0 = time.time()
     solid = 4.0 / 3.0 * np.pi * sim.rad ** 3
     out = Path(out_dir) if out_dir else None
@@ -62,6 +97,8 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
     try:
         while sim.step < total_steps:
             n = min(record_every, total_steps - sim.step)
+            if before_chunk is not None:
+                before_chunk()
             pf, _ = sim.run(n)
             chunk_no += 1
             fc, fn, fs = force_of(pf)
@@ -70,7 +107,7 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 bi, bj = sim.intact_bonds()
                 det, lab = detached_mask(sim.n, bi, bj, base_mask)
                 vol = solid[det].sum() / (1 - porosity) - meta["volume_baseline"]
-                meta["volume"] = max(meta["volume"], vol)
+                meta["volume"] = float(vol)
                 if chip_volume is not None and meta.get("chip_at") is None and det.any():
                     # largest detached body that was not already loose before the pick moved
                     fresh = det & ~loose0
@@ -90,8 +127,12 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 meta["vtk_done"] += 1
             if progress is not None:
                 progress(sim.step, total_steps, d, fc, t_prev + time.time() - t0)
-            if meta.get("chip_at") is not None and d >= meta["chip_at"] + after_chip:
-                break
+            if meta.get("chip_at") is not None:
+                if d >= meta["chip_at"] + after_chip:
+                    break
+                if drop_fraction is not None and fc < (1.0 - drop_fraction) * max(hist["fc"]):
+                    meta["stopped_by"] = "force drop"
+                    break
     except KeyboardInterrupt:
         interrupted = True
         if out is not None:
@@ -125,7 +166,7 @@ def _new_hist():
 def _resume_or_baseline(sim, out_dir, resume, base, porosity, hist, meta):
     """Continue from the checkpoint, or record the bulk volume already detached before the pick moves
     (loose grains of the packing are not cut rock). Returns (history, meta, wall time already spent)."""
-    ck = _start(out_dir, resume)
+    ck = _start(out_dir, resume, meta.get("mechanisms"))
     if ck is not None:
         state, hist, meta = ck
         sim.load_state(state)
@@ -137,15 +178,23 @@ def _resume_or_baseline(sim, out_dir, resume, base, porosity, hist, meta):
     return hist, meta, 0.0
 
 
-def _start(out_dir, resume):
+def _start(out_dir, resume, mechanisms=None):
     if resume and out_dir and (Path(out_dir) / "checkpoint.npz").exists():
-        return checkpoint.load(Path(out_dir) / "checkpoint.npz")
+        ck = checkpoint.load(Path(out_dir) / "checkpoint.npz")
+        checkpoint.check_mechanisms(ck[2], mechanisms or {})
+        return ck
     return None
 
 
-def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+def run_linear_cut(material, pick, setup, *, mechanisms=(), out_dir=None, progress=None, resume=False,
+                   elastic=False):
     """Linear cut: block on a fixed base, pick axis vertical (+z), tip `depth_of_cut` below the
-    top, starting just clear of the front face x = 0 and travelling +x."""
+    top, starting just clear of the front face x = 0 and travelling +x. `mechanisms`: a tuple of
+    demcut.mechanisms objects (at most one of each kind; docs/mechanisms.md)."""
+    mechs = M.resolve(mechanisms)
+    material, pick = M.apply_material(material, mechs), M.apply_pick(pick, mechs)
+    s_f, rho_f = _flat(pick, mechs)
+    s_low = lowest_point(pick.tip_radius, s_f, rho_f)
     Lx, Ly, Lz = setup.block_size
     yc = 0.5 * Ly
     hw, zd = setup.zone_half_width, setup.zone_depth
@@ -153,16 +202,19 @@ def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume
                        zone_lo=(0.0, yc - hw, Lz - zd), zone_hi=(min(Lx, setup.travel + 8e-3), yc + hw, Lz),
                        grade_factor=setup.grade_factor, grade_length=setup.grade_length)
     sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
-                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety)
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, mechs=mechs)
     base = (sim.pos[:, 2] - sim.rad) < 0.3 * sim.rad
     _fix_layer(sim, base)
-    x0 = -(_pick_top_radius(pick, setup.depth_of_cut) + 0.3 * setup.resolution)
+    confine = _confine(sim, mechs, ~base, _resuming(out_dir, resume))
+    x0 = -(_pick_top_radius(pick, setup.depth_of_cut, s_low if rho_f > 0 else None) + 0.3 * setup.resolution)
     top = (sim.pos[:, 2] + sim.rad).max()
-    sim.set_pick([x0, yc, top - setup.depth_of_cut + pick.tip_radius], [0, 0, 1], pick.tip_angle_deg / 2,
-                 pick.tip_radius, pick.friction, [setup.velocity, 0, 0])
-    total = int(math.ceil(setup.travel / setup.velocity / sim.dt))
-    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "x0": x0}
+    sim.set_pick([x0, yc, top - setup.depth_of_cut - s_low], [0, 0, 1], pick.tip_angle_deg / 2,
+                 pick.tip_radius, pick.friction, [setup.velocity, 0, 0], flat=(s_f, rho_f))
+    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "x0": x0, "mechanisms": M.describe(mechs),
+                               "step0": int(sim.step)}
     hist, meta, t_prev = _resume_or_baseline(sim, out_dir, resume, base, pk.porosity, hist, meta)
+    # (step0: the steps spent before the pick moves, e.g. equilibrating a confinement)
+    total = meta.get("step0", 0) + int(math.ceil(setup.travel / setup.velocity / sim.dt))
     vtk_at = [setup.travel * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
 
     def disp():
@@ -174,21 +226,37 @@ def run_linear_cut(material, pick, setup, *, out_dir=None, progress=None, resume
     interrupted, wall = _drive(sim, kind="cut", total_steps=total, disp_of=disp, force_of=forces,
                                base_mask=base, porosity=pk.porosity, out_dir=out_dir, progress=progress,
                                record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
-                               t_prev=t_prev)
+                               t_prev=t_prev, before_chunk=confine)
     ov = overlap_stats(pk.pos, pk.radius)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
             "initial_overlap_mean": ov[0], "coordination": ov[2], "rmin": float(sim.rad.min()),
             "rmax": float(sim.rad.max()), "setup": asdict(setup), "material": asdict(material)}
+    _mech_info(info, sim, mechs)
     return _result(sim, hist, meta, wall, interrupted, info, out_dir)
+
+
+def _mech_info(info, sim, mechs):
+    if mechs:
+        info["mechanisms"] = M.describe(mechs)
+        if "joints" in mechs:
+            info["joint_bonds"] = int(getattr(sim, "n_joint_bonds", 0))
+        if "confinement" in mechs:
+            info["confinement_steps"] = int(getattr(sim, "confinement_steps", 0))
 
 
 DEFAULT_REGION = (0.028, 0.028, 0.024)
 
 
-def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resume=False, elastic=False):
+def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progress=None, resume=False,
+                    elastic=False):
     """Indentation: pick axis vertical, `edge_distance` from the free face x = 0, into the top.
     Only `model_region` is modelled: the base is fixed, faces that are cuts through the specimen
-    (not its real free faces) are held by a fixed particle layer."""
+    (not its real free faces) are held by a fixed particle layer; with confinement they carry the
+    confining pressure instead (mechanisms/confinement.py)."""
+    mechs = M.resolve(mechanisms)
+    material, pick = M.apply_material(material, mechs), M.apply_pick(pick, mechs)
+    s_f, rho_f = _flat(pick, mechs)
+    s_low = lowest_point(pick.tip_radius, s_f, rho_f)
     SX, SY, SZ = setup.specimen_size
     Rx, Ry, Rz = setup.model_region or DEFAULT_REGION
     Rx, Ry, Rz = min(Rx, SX), min(Ry, SY), min(Rz, SZ)
@@ -209,8 +277,11 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
     from .packing import Packing
     crop = Packing(pos, pk.radius[keep], (Rx, Ry, Rz), pk.porosity, spec)
     yc = 0.5 * Ry
+    # the modelled region in the specimen frame (joint planes): at the free face, centred in y, at the top
+    shift = (0.0, 0.5 * (SY - Ry), SZ - Rz)
     sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
-                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, packing=crop)
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, packing=crop, mechs=mechs,
+                     frame_shift=shift)
     x, r = sim.pos, sim.rad
     base = (x[:, 2] - r) < 0.3 * r if Rz >= Pz else x[:, 2] - r < 0.5 * r.max()
     held = base.copy()
@@ -218,18 +289,24 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
         held |= (x[:, 0] + r) > Rx - 0.3 * r
     if Ry < SY:
         held |= ((x[:, 1] - r) < 0.3 * r) | ((x[:, 1] + r) > Ry - 0.3 * r)
+    if "confinement" in mechs:
+        held = base.copy()        # the cut faces carry the confining pressure instead of being held
     _fix_layer(sim, held)
+    confine = _confine(sim, mechs, ~base, _resuming(out_dir, resume))
+    x = sim.pos
     top = (x[:, 2] + r).max()
-    c = np.array([e, yc, top + pick.tip_radius + 0.5 * setup.resolution])
+    c = np.array([e, yc, top - s_low + 0.5 * setup.resolution])
     al = math.radians(pick.tip_angle_deg / 2)
-    gap = min(cone_distance(x[p, 0], x[p, 1], x[p, 2], c, np.array([0.0, 0, 1]), math.sin(al), math.cos(al),
-                            pick.tip_radius)[0] - r[p] for p in range(sim.n) if abs(x[p, 0] - e) < 4e-3
-              and abs(x[p, 1] - yc) < 4e-3)
+    geom = np.array([math.sin(al), math.cos(al), pick.tip_radius, pick.friction, s_f, rho_f])
+    gap = min(pick_distance(x[p, 0], x[p, 1], x[p, 2], c, np.array([0.0, 0, 1]), geom)[0] - r[p]
+              for p in range(sim.n) if abs(x[p, 0] - e) < 4e-3 and abs(x[p, 1] - yc) < 4e-3)
     c[2] -= gap            # first contact at displacement 0
-    sim.set_pick(c, [0, 0, 1], pick.tip_angle_deg / 2, pick.tip_radius, pick.friction, [0, 0, -setup.velocity])
-    total = int(math.ceil(setup.max_depth / setup.velocity / sim.dt))
-    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "z0": float(c[2])}
+    sim.set_pick(c, [0, 0, 1], pick.tip_angle_deg / 2, pick.tip_radius, pick.friction, [0, 0, -setup.velocity],
+                 flat=(s_f, rho_f))
+    hist, meta = _new_hist(), {"volume": 0.0, "vtk_done": 0, "z0": float(c[2]), "mechanisms": M.describe(mechs),
+                               "step0": int(sim.step)}
     hist, meta, t_prev = _resume_or_baseline(sim, out_dir, resume, base, pk.porosity, hist, meta)
+    total = meta.get("step0", 0) + int(math.ceil(setup.max_depth / setup.velocity / sim.dt))
     vtk_at = [setup.max_depth * (k + 1) / setup.vtk_snapshots for k in range(setup.vtk_snapshots)]
 
     def disp():
@@ -242,10 +319,12 @@ def run_indentation(material, pick, setup, *, out_dir=None, progress=None, resum
     interrupted, wall = _drive(sim, kind="indent", total_steps=total, disp_of=disp, force_of=forces,
                                base_mask=base, porosity=pk.porosity, out_dir=out_dir, progress=progress,
                                record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
-                               t_prev=t_prev, chip_volume=setup.chip_volume if setup.stop_at_chip else None,
-                               after_chip=setup.after_chip)
+                               t_prev=t_prev, chip_volume=setup.min_chip_volume if setup.stop_at_chip else None,
+                               after_chip=setup.after_chip, drop_fraction=setup.drop_fraction,
+                               before_chunk=confine)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
             "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"),
             "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),
-            "setup": asdict(setup), "material": asdict(material)}
+            "setup": asdict(setup), "material": asdict(material), "stopped_by": meta.get("stopped_by")}
+    _mech_info(info, sim, mechs)
     return _result(sim, hist, meta, wall, interrupted, info, out_dir)

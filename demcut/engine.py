@@ -101,9 +101,11 @@ class Simulation:
         self.planes(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
         self.pick_on = False
         self.pick_c = np.zeros(3); self.pick_a = np.array([0.0, 0.0, 1.0]); self.pick_v = np.zeros(3)
-        self.pick_geom = np.array([math.sin(math.radians(40)), math.cos(math.radians(40)), 0.5e-3, 0.0])
+        self.pick_geom = np.array([math.sin(math.radians(40)), math.cos(math.radians(40)), 0.5e-3, 0.0, 0.0, 0.0])
         self.pick_fs = np.zeros((n, 3)); self.pick_force = np.zeros(3); self.pick_force_sum = np.zeros(3)
         self.nb = 0
+        # slab index of each particle between joint planes (mechanisms/joints.py); empty: no joints
+        self.joint_slab = np.zeros(0, np.int64)
         self._set_interactions(np.zeros(0, np.int32), np.zeros(0, np.int32))
         self.bptr = np.zeros(n + 1, np.int64); self.bpartner = np.zeros(0, np.int32)
         self.fbuf = None
@@ -118,13 +120,15 @@ class Simulation:
         self.plane_force = np.zeros_like(self.plane_pt)
         self.plane_force_sum = np.zeros_like(self.plane_pt)
 
-    def set_pick(self, tip_centre, axis, half_angle_deg, tip_radius, friction, velocity):
+    def set_pick(self, tip_centre, axis, half_angle_deg, tip_radius, friction, velocity, flat=(0.0, 0.0)):
+        """tip_centre: centre of the tip sphere; flat = (s_f, rho_f) of a worn flat (mechanisms/wear.py),
+        (0, 0) for none."""
         self.pick_on = True
         self.pick_c = np.asarray(tip_centre, float).copy()
         a = np.asarray(axis, float)
         self.pick_a = a / np.linalg.norm(a)
         al = math.radians(half_angle_deg)
-        self.pick_geom = np.array([math.sin(al), math.cos(al), tip_radius, friction])
+        self.pick_geom = np.array([math.sin(al), math.cos(al), tip_radius, friction, flat[0], flat[1]])
         self.pick_v = np.asarray(velocity, float).copy()
 
     def _set_interactions(self, ii, jj):
@@ -183,6 +187,9 @@ class Simulation:
         self.broken_step = cat(self.broken_step, np.full(mc, -1, np.int64))
         self.crack_type = cat(self.crack_type, np.zeros(mc, np.int8))
         self.crack_pos = cat(self.crack_pos, np.zeros((mc, 3)))
+        if len(self.joint_slab):
+            from .mechanisms.joints import flag_contacts
+            flag_contacts(self, nb)
         self._set_chunks()
         self.pos_build = self.pos.copy()
         self.n_rebuilds = getattr(self, "n_rebuilds", 0) + 1
@@ -291,7 +298,7 @@ class Simulation:
     STATE = ["pos", "vel", "angvel", "rad", "mass", "inertia", "fixmode", "vpresc", "par", "acc",
              "ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step",
              "crack_type", "crack_pos", "plane_pt", "plane_n", "plane_v", "pick_c", "pick_a", "pick_v",
-             "pick_geom", "pick_fs", "bptr", "bpartner"]
+             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab"]
 
     def state(self):
         d = {k: getattr(self, k) for k in self.STATE}
@@ -301,6 +308,9 @@ class Simulation:
 
     def load_state(self, d):
         for k in self.STATE:
+            if k == "joint_slab" and k not in d:
+                self.joint_slab = np.zeros(0, np.int64)
+                continue
             setattr(self, k, np.ascontiguousarray(d[k]).copy())
         self.step = int(d["step"]); self.time = float(d["time"]); self.dt = float(d["dt"])
         self.nb = int(d["nb"]); self.skin = float(d["skin"]); self.pick_on = bool(d["pick_on"])
@@ -326,4 +336,5 @@ def material_par(mat, *, damping, elastic=False):
     p[laws.TANPHI_B] = math.tan(math.radians(mat.bond_friction_angle_deg))
     p[laws.DAMP] = damping
     p[laws.ELASTIC] = 1.0 if elastic else 0.0
+    p[laws.MU_J] = 0.0          # joint friction: set by mechanisms/joints.py when joints are on
     return p

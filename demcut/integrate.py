@@ -4,7 +4,9 @@
 Rotations alike with I = 0.4 m r^2 (no gyroscopic term for spheres). Local damping per component:
 f_damp = -alpha |f| sign(v), with v estimated at time n as v_{n-1/2} + dt/2 a (as YADE does).
 Prescribed particles (fixmode 1: all translations and rotations; 2: z translation only) take their
-velocity from vpresc; the work their holder does is counted as external work.
+velocity from vpresc; the work their holder does is counted as external work. Loaded particles
+(fixmode 3: free, with the external force vpresc added, e.g. a confining pressure) count the work of
+that force as external work too.
 """
 import numpy as np
 from numba import njit, prange
@@ -53,6 +55,9 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, fbuf, force_out,
                 vel[p, c] = vpresc[p, c]
                 angvel[p, c] = 0.0
         else:
+            if fm == 3:
+                f0 += vpresc[p, 0]; f1 += vpresc[p, 1]; f2 += vpresc[p, 2]
+                force_out[p, 0] = f0; force_out[p, 1] = f1; force_out[p, 2] = f2
             if fm == 2:
                 presc += -f2 * vpresc[p, 2] * dt
                 vel[p, 2] = vpresc[p, 2]
@@ -69,6 +74,8 @@ def integrate(pos, vel, angvel, mass, inertia, fixmode, vpresc, fbuf, force_out,
             damp += dd; ke += kk
             angvel[p, 2], dd, kk = _damped(t2, angvel[p, 2], I, iI, alpha, dt)
             damp += dd; ke += kk
+            if fm == 3:
+                presc += (vpresc[p, 0] * vel[p, 0] + vpresc[p, 1] * vel[p, 1] + vpresc[p, 2] * vel[p, 2]) * dt
         d2 = 0.0
         for c in range(3):
             pos[p, c] += dt * vel[p, c]

@@ -16,12 +16,14 @@ from numba import njit, prange
 from .twins import serial_and_parallel
 
 # indices into the law-parameter vector `par`
-LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC = range(10)
-NPAR = 10
+LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J = range(11)
+NPAR = 11
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
-TENSILE, SHEAR = 1, 2
+# crack_type: 1 tensile crack, 2 shear crack, 3 joint contact (mechanisms/joints.py: friction par[MU_J]
+# instead of par[MU], plus a cohesive force coh[k] in N that it loses when it slips)
+TENSILE, SHEAR, JOINT = 1, 2, 3
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -44,6 +46,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
     beta = par[BETA]
     tanphi = par[TANPHI_B]
     elastic = par[ELASTIC] > 0.5
+    muj = par[MU_J]
     n_t = 0
     n_s = 0
     fric = 0.0
@@ -211,10 +214,19 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                         sx += ks * tx; sy += ks * ty; sz += ks * tz
                         Fc = kn * ov
                         fmax = mu * Fc
+                        joint = crack_type[k] == JOINT
+                        if joint:
+                            fmax = muj * Fc + coh[k]
                         smag = np.sqrt(sx * sx + sy * sy + sz * sz)
                         if smag > fmax:
                             # Coulomb slip: energy dissipated = slip distance * friction force
                             fric += (smag - fmax) * fmax / ks
+                            if joint and coh[k] > 0.0:
+                                # the joint contact's cohesion fails: its share of the shear force is released
+                                f2 = muj * Fc
+                                e_break += 0.5 * (fmax * fmax - f2 * f2) / ks
+                                coh[k] = 0.0
+                                fmax = f2
                             sc = fmax / smag
                             sx *= sc; sy *= sc; sz *= sc
                         fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz

@@ -61,12 +61,14 @@ class IndentationSetup:
     record_every: int = 200            # steps per recorded sample (one compiled chunk)
     vtk_snapshots: int = 4
     # The test ends at the first chip, as in the lab (single cycle to first chip): a chip is a body
-    # detached from the block of at least chip_volume bulk volume (0.05 cm3: crushed grains under the
-    # tip are single particles or small clusters, far below it; a chip from 9 mm off the edge is of
-    # order cm3). The run goes on `after_chip` of travel so the force drop is on record, then stops;
-    # the force maximum before it is fmax. Without a chip by max_depth it stops there.
+    # detached from the block of at least min_chip_volume bulk volume (the contract's field,
+    # docs/solver-api.md; the study's 10 mm3, about a 2.2 mm cube: smaller pieces are debris). After
+    # the chip the run stops once the force falls below (1 - drop_fraction) x its peak so far (the
+    # drop is then on record), or after `after_chip` of travel, whichever comes first; the force
+    # maximum before it is fmax. Without a chip by max_depth it stops there.
     stop_at_chip: bool = True
-    chip_volume: float = 0.05e-6
+    min_chip_volume: float = 10e-9
+    drop_fraction: float = 0.3
     after_chip: float = 0.2e-3
 
 

@@ -1,5 +1,5 @@
 """Rigid walls (numba): infinite planes (platens, supports) and the conical pick with a spherical
-tip (PHYSICS.md signed distance). Serial loop over particles: the wall reactions are sums, and the
+tip (PHYSICS.md signed distance), optionally truncated by a worn flat (mechanisms/wear.py). Serial loop over particles: the wall reactions are sums, and the
 loop is cheap next to the bond kernel.
 
 Wall contact springs: kn_w = pi r^2 E_c / r (a sphere against a rigid wall is the half of a pair of
@@ -37,6 +37,39 @@ def cone_distance(x, y, z, c, a, sin_al, cos_al, rt):
 
 
 @njit(cache=True, error_model="numpy")
+def pick_distance(x, y, z, c, a, geom):
+    """Signed distance and outward normal of the pick with the packed geometry `geom` = [sin alpha,
+    cos alpha, r_t, friction, s_f, rho_f]: the sphere-capped cone, truncated by a worn flat of radius
+    rho_f normal to the axis at s_f (axial position from the sphere centre; mechanisms/wear.py) when
+    rho_f > 0. The body is convex: below the flat plane and within rho_f the flat is nearest; below it
+    and outside rho_f the side surface if its nearest point is above the flat, else the flat's rim."""
+    d, nx, ny, nz = cone_distance(x, y, z, c, a, geom[0], geom[1], geom[2])
+    rho_f = geom[5]
+    if rho_f <= 0.0:
+        return d, nx, ny, nz
+    s_f = geom[4]
+    wx = x - c[0]; wy = y - c[1]; wz = z - c[2]
+    s = wx * a[0] + wy * a[1] + wz * a[2]
+    d_flat = s_f - s
+    if d_flat <= 0.0:
+        if d <= 0.0 and d_flat > d:
+            return d_flat, -a[0], -a[1], -a[2]
+        return d, nx, ny, nz
+    px = wx - s * a[0]; py = wy - s * a[1]; pz = wz - s * a[2]
+    rho = np.sqrt(px * px + py * py + pz * pz)
+    if rho <= rho_f:
+        return d_flat, -a[0], -a[1], -a[2]
+    if s - d * (nx * a[0] + ny * a[1] + nz * a[2]) >= s_f:
+        return d, nx, ny, nz
+    # the rim of the flat: E = c + s_f a + rho_f e_rho
+    ex = wx - s_f * a[0] - rho_f * px / rho
+    ey = wy - s_f * a[1] - rho_f * py / rho
+    ez = wz - s_f * a[2] - rho_f * pz / rho
+    de = np.sqrt(ex * ex + ey * ey + ez * ez)
+    return de, ex / de, ey / de, ez / de
+
+
+@njit(cache=True, error_model="numpy")
 def wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_force,
                 pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force, Ec, kratio, dt):
     """Forces of all walls on the particles (added into fbuf[0]). Returns (power of the walls on the
@@ -68,7 +101,7 @@ def wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_f
                 plane_force[q, 0] += gx; plane_force[q, 1] += gy; plane_force[q, 2] += gz
                 power += gx * plane_v[q, 0] + gy * plane_v[q, 1] + gz * plane_v[q, 2]
         if pick_on:
-            d, nx, ny, nz = cone_distance(pos[p, 0], pos[p, 1], pos[p, 2], pick_c, pick_a, sin_al, cos_al, rt)
+            d, nx, ny, nz = pick_distance(pos[p, 0], pos[p, 1], pos[p, 2], pick_c, pick_a, pick_geom)
             if d < r:
                 ov = r - d
                 ks = kn / kratio
@@ -125,8 +158,7 @@ def wall_energy(pos, rad, plane_pt, plane_n, pick_on, pick_c, pick_a, pick_geom,
             if dd < r and dd > -r:
                 e += 0.5 * kn * (r - dd) ** 2
         if pick_on:
-            d, nx, ny, nz = cone_distance(pos[p, 0], pos[p, 1], pos[p, 2], pick_c, pick_a,
-                                          pick_geom[0], pick_geom[1], pick_geom[2])
+            d, nx, ny, nz = pick_distance(pos[p, 0], pos[p, 1], pos[p, 2], pick_c, pick_a, pick_geom)
             if d < r:
                 e += 0.5 * kn * (r - d) ** 2 + 0.5 * (pick_fs[p, 0] ** 2 + pick_fs[p, 1] ** 2
                                                     + pick_fs[p, 2] ** 2) / (kn / kratio)

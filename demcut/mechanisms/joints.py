@@ -1,0 +1,117 @@
+"""Joints: persistent planar joints with no tensile strength.
+
+Geometry (docs/mechanisms.md): unit normal n = (sin dip cos strike, -sin dip sin strike, cos dip);
+planes at n . x = offset + k spacing (k integer), offset = numpy default_rng(seed).uniform(0, spacing)
+unless `offset` is given. x is the point in the **specimen frame**: origin at the specimen's corner,
+x from the near free face (x = 0) into the rock, y across, z up from the specimen's base. The linear
+cut's block, the virtual tests' specimens (UCS prism [0, w]^2 x [0, 2w], load along z; Brazilian disc
+in the box [0, D] x [0, D/2] x [0, D], axis along y, load along z) are that frame; the indentation's
+modelled region is shifted into it (it is the top of the specimen, centred in y, at the free face).
+
+Physics: every particle gets the index of the slab between two planes its centre lies in (at
+bonding). A bond whose two particle centres lie in different slabs is no bond: it becomes a joint
+contact (engine kind BROKEN, crack_type JOINT), with no tensile strength and a Coulomb friction
+coefficient tan(friction_angle) instead of the particles' friction; contacts that form later between
+particles of different slabs are joint contacts too (flagged at every neighbour-list rebuild). The
+joint friction travels in the packed law parameters (laws.MU_J), the flag in the per-interaction
+crack_type array, so the kernel signature does not grow.
+
+Joint cohesion (`cohesion`, Pa, this solver's own field, default 0, for verification against Jaeger's
+plane of weakness): a shear-only strength. Each joint contact whose pair touched at bonding keeps a
+cohesive force c_k (stored in the per-interaction `coh` array, N for joint contacts) added to its
+Coulomb limit, mu_j F_n + c_k, and loses it for good when it slips; it never carries tension. The c_k
+of one plane add up to cohesion x the plane's area inside the specimen, shared in proportion to the
+bond areas; that area is estimated from the particles the plane cuts (Delesse: the solid fraction of
+a section equals the solid fraction of the volume): sum pi (r^2 - d^2) / (1 - porosity).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._check import in_range
+
+JOINT = 3        # crack_type flag of a joint contact (1 tensile, 2 shear crack)
+
+
+@dataclass(frozen=True)
+class Joints:
+    spacing: float                       # m, > 0
+    dip_deg: float = 90.0                # deg, [0, 90]
+    strike_deg: float = 0.0              # deg, [-180, 180]
+    friction_angle_deg: float = 30.0     # theta, deg, [0, 60]
+    seed: int = 0
+    offset: float | None = None          # m: fixed plane position n . x = offset (None: drawn from seed)
+    cohesion: float = 0.0                # Pa: joint cohesion (shear only), see the module docstring
+
+    def __post_init__(self):
+        in_range("Joints", "spacing", self.spacing, 0.0, 1e3, low_open=True, unit="m")
+        in_range("Joints", "dip_deg", self.dip_deg, 0.0, 90.0, unit="deg")
+        in_range("Joints", "strike_deg", self.strike_deg, -180.0, 180.0, unit="deg")
+        in_range("Joints", "friction_angle_deg", self.friction_angle_deg, 0.0, 60.0, unit="deg")
+        if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"Joints.seed = {self.seed!r}: expected an integer >= 0")
+        if self.offset is not None:
+            in_range("Joints", "offset", self.offset, -1e3, 1e3, unit="m")
+        in_range("Joints", "cohesion", self.cohesion, 0.0, 1e9, unit="Pa")
+
+    # ---- geometry ------------------------------------------------------------------------------
+    @property
+    def normal(self):
+        d, s = math.radians(self.dip_deg), math.radians(self.strike_deg)
+        return np.array([math.sin(d) * math.cos(s), -math.sin(d) * math.sin(s), math.cos(d)])
+
+    @property
+    def plane_offset(self):
+        if self.offset is not None:
+            return float(self.offset)
+        return float(np.random.default_rng(self.seed).uniform(0.0, self.spacing))
+
+    def slab(self, pos_specimen):
+        """Index of the slab (between consecutive planes) each point lies in."""
+        return np.floor((pos_specimen @ self.normal - self.plane_offset) / self.spacing).astype(np.int64)
+
+    # ---- physics -------------------------------------------------------------------------------
+    def apply(self, sim, *, frame_shift=(0.0, 0.0, 0.0), porosity=0.4):
+        """Turn the bonds across the planes into joint contacts (call after sim.bond, before running)."""
+        from ..laws import BROKEN, MU_J
+        xs = sim.pos + np.asarray(frame_shift, float)
+        slab = self.slab(xs)
+        sim.joint_slab = slab
+        sim.par[MU_J] = math.tan(math.radians(self.friction_angle_deg))
+        nb = sim.nb
+        i, j = sim.ii[:nb], sim.jj[:nb]
+        cross = slab[i] != slab[j]
+        k = np.nonzero(cross)[0]
+        sim.kind[k] = BROKEN
+        sim.crack_type[k] = JOINT
+        sim.sig_t[k] = 0.0
+        sim.mb[k] = 0.0
+        sim.mt[k] = 0.0
+        sim.coh[k] = 0.0
+        if self.cohesion > 0.0 and len(k):
+            r = sim.rad
+            touching = sim.d0[k] <= r[i[k]] + r[j[k]]
+            lam = sim.par[5]                           # laws.LAMBDA
+            area_b = np.pi * (lam * np.minimum(r[i[k]], r[j[k]])) ** 2
+            plane = np.minimum(slab[i[k]], slab[j[k]])  # the plane between slab m and m + 1
+            h = xs @ self.normal - self.plane_offset
+            for m in np.unique(plane):
+                d = h - (m + 1) * self.spacing
+                cut = np.abs(d) < r
+                a_plane = float((np.pi * (r[cut] ** 2 - d[cut] ** 2)).sum() / (1.0 - porosity))
+                sel = (plane == m) & touching
+                if sel.any():
+                    sim.coh[k[sel]] = self.cohesion * a_plane * area_b[sel] / area_b[sel].sum()
+        sim.n_joint_bonds = int(len(k))
+        return int(len(k))
+
+
+def flag_contacts(sim, first):
+    """Flag the neighbour-list contacts (from index `first`) between particles of different slabs as
+    joint contacts (no cohesion). Called by the engine at every rebuild when joints are on."""
+    slab = sim.joint_slab
+    cross = slab[sim.ii[first:]] != slab[sim.jj[first:]]
+    sim.crack_type[first:][cross] = JOINT
