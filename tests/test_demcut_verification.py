@@ -81,6 +81,7 @@ def test_cut_volume_monotone_and_cutting_resists(smoke_cut):
     r = smoke_cut
     eng = r.displacement > 2e-3
     assert r.force_cutting[eng].mean() > 0
+    # the raw cut volume (the driver no longer clamps it with a running maximum)
     assert np.all(np.diff(r.cut_volume) >= 0)
 
 
@@ -213,15 +214,17 @@ def test_sneddon_cone_fine():
 
 
 def test_indentation_stops_at_first_chip():
-    # Single cycle to the first chip, as in the lab: the run ends `after_chip` of travel after the
-    # first detached body of >= chip_volume appears (or at max_depth without one), so the curve's
-    # maximum is the peak before the first chip. 2 mm grains, layer b (Table 5), 2 mm max depth:
-    # this packing chips before 2 mm (a loose grain or crushed cluster is far below 0.05 cm3).
+    # Single cycle to the first chip, as in the lab: after the first detached body of >= min_chip_volume
+    # (or at max_depth without one) the run ends once the force has dropped below (1 - drop_fraction) of
+    # its peak, or `after_chip` of travel after the chip, whichever first, so the curve's maximum is the
+    # peak before the first chip. 2 mm grains, layer b (Table 5), 2.5 mm max depth: this packing chips
+    # before that.
     st = IndentationSetup(resolution=2e-3, max_depth=2.5e-3, record_every=200)
     r = run_indentation(MAT, Pick(), st)
     chip = r.info["chip_at"]
-    assert chip is not None and r.info["chip_volume"] >= st.chip_volume
+    assert chip is not None and r.info["chip_volume"] >= st.min_chip_volume
     # stopped within after_chip + one fragment interval (5 chunks) of the chip
     step_travel = st.velocity * r.info["dt"] * st.record_every * 5
     assert chip <= r.displacement[-1] <= chip + st.after_chip + step_travel + 1e-9
+    # the raw cut volume (no running maximum)
     assert np.all(np.diff(r.cut_volume) >= 0)
