@@ -63,9 +63,12 @@ class Confinement:
         sim.fixmode[loaded] = LOADED
         sim.vpresc[loaded] = f[loaded]
 
-    def equilibrate(self, sim, candidates, *, transits=20, tol=1e-4, on_chunk=None):
+    def equilibrate(self, sim, candidates, *, transits=5, tol=1e-4, on_chunk=None):
         """Ramp the pressure from 0 over `transits` elastic wave transits of the specimen, hold it as
-        long again, then until the kinetic energy is below `tol` of the work done (at most 4x)."""
+        long again, then until the kinetic energy is below `tol` of the work done (at most 4x).
+        5 transits: a smoke indentation of layer b at 5 MPa gave F-max 1.389 kN after 5, 1.405 after 20
+        and 1.395 after 2 (same chip depth), so 5 is equilibrated to ~1 %; it costs ~16 % of the
+        steps of that indentation (1,960 of 12,200)."""
         ext = np.ptp(sim.pos, axis=0).max()
         c = math.sqrt(sim.par[1] / (sim.mass.sum() / (4 / 3 * np.pi * (sim.rad ** 3).sum())))
         steps = max(50, int(ext / c / sim.dt))
