@@ -22,6 +22,7 @@ from .output import write_snapshot, write_history_csv
 from .packing import PackingSpec, get_packing, overlap_stats
 from .result import RunResult
 from .mechanisms.wear import flat_geometry, lowest_point
+from .mechanisms.confinement import UPDATE_EVERY
 from .walls import pick_distance
 
 FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
@@ -70,8 +71,12 @@ def _confine(sim, mechs, candidates, resuming):
     if not resuming:
         sim.confinement_steps = conf.equilibrate(sim, candidates)
 
+    count = [0]
+
     def update():
-        conf.update(sim, candidates)
+        if count[0] % UPDATE_EVERY == 0:
+            conf.update(sim, candidates)
+        count[0] += 1
     return update
 
 

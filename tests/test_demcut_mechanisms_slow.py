@@ -38,8 +38,14 @@ def test_triaxial_friction_angle(layer_b):
     # phi (bonded sphere packings are known to give a low friction angle; the lab's is 42.5 deg): the
     # test asserts only that sigma1 grows with sigma3, by more than sigma3 (k > 1)
     s3 = np.array([0.0, 5e6, 10e6])
-    s1 = np.array([virtual_test(layer_b, "triaxial" if p else "ucs", confining_stress=p, resolution=RES,
-                                fidelity=FID).peak for p in s3])
+    runs = [virtual_test(layer_b, "triaxial" if p else "ucs", confining_stress=p, resolution=RES, fidelity=FID)
+            for p in s3]
+    s1 = np.array([r.peak for r in runs])
+    for r in runs:
+        k = int(np.argmax(r.stress))
+        print(f"  sigma3 {r.confining_stress / 1e6:4.1f} MPa: peak {r.peak / 1e6:.2f} MPa at axial strain "
+              f"{r.strain[k]:.4f} (run to {r.strain[-1]:.4f}, last stress {r.stress[-1] / 1e6:.2f} MPa), "
+              f"E {r.young / 1e9:.2f} GPa, {r.info['steps']} steps")
     k, s0 = np.polyfit(s3, s1, 1)
     phi = math.degrees(math.asin((k - 1) / (k + 1)))
     c = s0 * (1 - math.sin(math.radians(phi))) / (2 * math.cos(math.radians(phi)))

@@ -8,7 +8,8 @@ particle gets force = p x its exposed projected area, pushing inwards along the 
 forces of a face add up to p x the face's projected area exactly. The forces are external loads on
 free particles (engine fixmode 3: the integrator adds vpresc as a force, and counts its work as
 external work), so the compiled loop pays one branch per particle; they are recomputed between
-compiled chunks (`update`), as the surface deforms or grains detach. The pressure is ramped up and
+compiled chunks (`update`; every UPDATE_EVERY chunks in the cutting runs, every chunk in the virtual
+triaxial), as the surface deforms or grains detach. The pressure is ramped up and
 equilibrated before the pick touches (`equilibrate`).
 
 In the cutting tests, the faces that are cuts through a larger specimen (the held layers of a modelled
@@ -26,7 +27,9 @@ from numba import njit
 from ._check import in_range
 
 FREE, HELD, LOADED = 0, 1, 3       # engine fixmode values
-CELL_FRACTION = 0.25               # ray-cast cell size as a fraction of the smallest radius
+CELL_FRACTION = 0.5                # ray-cast cell size as a fraction of the smallest radius
+DEPTH_RADII = 10.0                 # candidates for a face: surface within this many largest radii of it
+UPDATE_EVERY = 5                   # compiled chunks between updates of the loaded set in the cutting runs
 
 
 @dataclass(frozen=True)
@@ -44,11 +47,16 @@ class Confinement:
         f = np.zeros((len(rad), 3))
         if p <= 0.0 or not active.any():
             return f
-        idx = np.nonzero(active)[0]
-        cell = CELL_FRACTION * float(rad[idx].min())
+        idx0 = np.nonzero(active)[0]
+        cell = CELL_FRACTION * float(rad[idx0].min())
+        reach = DEPTH_RADII * float(rad[idx0].max())
         for ax in axes:
             u, w = [c for c in range(3) if c != ax]
             for sign in (1.0, -1.0):
+                # only particles near the face can be outermost on a ray (rays that pass deeper through
+                # surface pores reach a few grains, carrying ~4 % of the load, all within this depth)
+                top = sign * pos[idx0, ax] + rad[idx0]
+                idx = idx0[top > top.max() - reach]
                 owner, area = _raycast(pos[idx], rad[idx], ax, u, w, sign, cell)
                 np.add.at(f[:, ax], idx[owner], -sign * p * area)
         return f
