@@ -270,7 +270,7 @@ class Simulation:
     # ---- diagnostics --------------------------------------------------------------------------
     def strain_energy(self):
         e = interaction_energy(self.pos, self.rad, self.ii, self.jj, self.kind, self.d0, self.fs,
-                               self.mb, self.mt, self.par)
+                               self.mb, self.mt, self.par, self.crack_type, self.crack_pos)
         e += wall_energy(self.pos, self.rad, self.plane_pt, self.plane_n, self.pick_on, self.pick_c,
                          self.pick_a, self.pick_geom, self.pick_fs, self.par[laws.EC], self.par[laws.KRATIO])
         return e

@@ -16,13 +16,15 @@ from numba import njit, prange
 from .twins import serial_and_parallel
 
 # indices into the law-parameter vector `par`
-LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J = range(11)
-NPAR = 11
+LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ = range(14)
+NPAR = 14
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
 # crack_type: 1 tensile crack, 2 shear crack, 3 joint contact (mechanisms/joints.py: friction par[MU_J]
-# instead of par[MU], plus a cohesive force coh[k] in N that it loses when it slips)
+# instead of par[MU]; a sphere contact's cohesive force coh[k] (N) is lost when it slips). A joint contact that
+# was a bond (d0 > 0) is a smooth joint: normal along the joint's normal par[NJX:NJZ+1], closure measured
+# from its separation along that normal at bonding, stored in crack_pos[k, 0]
 TENSILE, SHEAR, JOINT = 1, 2, 3
 
 
@@ -66,6 +68,45 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                 d = np.sqrt(dx * dx + dy * dy + dz * dz)
                 L = ri + rj
                 kd = kind[k]
+                if kd != INTACT and d0[k] > 0.0 and crack_type[k] == JOINT:
+                    # smooth joint (Mas Ivars et al. 2011, translational part): the pair slides along the joint
+                    # plane instead of riding over the other grain, so the joint is as rough as its plane
+                    gx = par[NJX]; gy = par[NJY]; gz = par[NJZ]
+                    gn = dx * gx + dy * gy + dz * gz
+                    if gn < 0.0:
+                        gn = -gn; gx = -gx; gy = -gy; gz = -gz
+                    ovj = crack_pos[k, 0] - gn
+                    lx = dx - gn * gx; ly = dy - gn * gy; lz = dz - gn * gz
+                    if ovj <= 0.0 or lx * lx + ly * ly + lz * lz >= L * L:
+                        # open (no tensile strength), or slid past each other
+                        if fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0:
+                            fs[k, 0] = 0.0; fs[k, 1] = 0.0; fs[k, 2] = 0.0
+                        continue
+                    rmj = min(ri, rj)
+                    knj = np.pi * rmj * rmj * Ec / L
+                    ksj = knj / kratio
+                    rvx = vel[j, 0] - vel[i, 0]; rvy = vel[j, 1] - vel[i, 1]; rvz = vel[j, 2] - vel[i, 2]
+                    rvn = rvx * gx + rvy * gy + rvz * gz
+                    sx = fs[k, 0]; sy = fs[k, 1]; sz = fs[k, 2]
+                    proj = sx * gx + sy * gy + sz * gz
+                    sx += ksj * (rvx - rvn * gx) * dt - proj * gx
+                    sy += ksj * (rvy - rvn * gy) * dt - proj * gy
+                    sz += ksj * (rvz - rvn * gz) * dt - proj * gz
+                    Fj = knj * ovj
+                    fmaxj = muj * Fj + coh[k]
+                    smj = np.sqrt(sx * sx + sy * sy + sz * sz)
+                    if smj > fmaxj:
+                        # Mohr-Coulomb slip on the plane, c + sigma_n tan(phi_j) fully mobilised (perfectly
+                        # plastic, as Jaeger's plane of weakness assumes): the cohesion is kept
+                        fric += (smj - fmaxj) * fmaxj / ksj
+                        scj = fmaxj / smj
+                        sx *= scj; sy *= scj; sz *= scj
+                    fs[k, 0] = sx; fs[k, 1] = sy; fs[k, 2] = sz
+                    fx = -Fj * gx + sx; fy = -Fj * gy + sy; fz = -Fj * gz + sz
+                    # through the centres: no torque
+                    fbuf[t, i, 0] += fx; fbuf[t, i, 1] += fy; fbuf[t, i, 2] += fz
+                    fbuf[t, j, 0] -= fx; fbuf[t, j, 1] -= fy; fbuf[t, j, 2] -= fz
+                    continue
                 # contact reference distance: a pair that was bonded while overlapping (packing overlaps are
                 # locked in, not relaxed away) touches force-free at its bonding distance, so a breaking
                 # bond does not release the packing's stored overlap as a spurious explosion
@@ -244,8 +285,8 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
 
 
 @njit(cache=True)
-def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
-    """Elastic energy stored in bonds and contacts."""
+def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par, crack_type, crack_pos):
+    """Elastic energy stored in bonds and contacts (smooth joints: closure along the joint normal)."""
     law = int(par[LAW])
     Ec = par[EC]; kratio = par[KRATIO]; Eb = par[EB]; lam = par[LAMBDA]
     e = 0.0
@@ -270,6 +311,14 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par):
             else:
                 kn = 2.0 * Ec * ri * rj / L
                 e += 0.5 * kn * (d0[k] - d) ** 2 + 0.5 * s2 / (kn / kratio)
+        elif d0[k] > 0.0 and crack_type[k] == JOINT:
+            dx = pos[j, 0] - pos[i, 0]; dy = pos[j, 1] - pos[i, 1]; dz = pos[j, 2] - pos[i, 2]
+            gn = abs(dx * par[NJX] + dy * par[NJY] + dz * par[NJZ])
+            ovj = crack_pos[k, 0] - gn
+            lat2 = dx * dx + dy * dy + dz * dz - gn * gn
+            if ovj > 0.0 and lat2 < L * L:
+                kn = np.pi * rmin * rmin * Ec / L
+                e += 0.5 * kn * ovj * ovj + 0.5 * s2 / (kn / kratio)
         else:
             Lc = L
             if d0[k] > 0.0 and d0[k] < L:

@@ -164,8 +164,8 @@ def test_joint_contact_slides_at_the_joint_friction(joint):
     # particle 0 held, particle 1 pressed into it (overlap 1e-5 m) and dragged along z at a prescribed
     # speed (no rotation): once sliding, shear / normal force = the pair's friction coefficient, tan 30
     # = 0.577 for a joint contact, the particles' 0.2 for an ordinary broken bond, in the contact's
-    # frame (its normal has tilted by the slid distance / 2 mm). 1 %: round-off and the one-step lag
-    # of the stored normal
+    # frame: the joint's normal (x) for the smooth joint, the line of centres (tilted by the slid
+    # distance / 2 mm) for the sphere contact. 1 %: round-off and the one-step lag of the stored normal
     sim = _pair_sim(joint)
     assert (sim.crack_type[0] == JOINT) == joint and sim.kind[0] == BROKEN
     sim.pos[1, 0] -= 1e-5
@@ -173,7 +173,7 @@ def test_joint_contact_slides_at_the_joint_friction(joint):
     sim.vpresc[1] = [0.0, 0.0, 5e-5 / (4000 * sim.dt)]
     sim.run(4000)
     f = sim.force_out[1]
-    n = (sim.pos[1] - sim.pos[0]) / np.linalg.norm(sim.pos[1] - sim.pos[0])
+    n = np.array([1.0, 0, 0]) if joint else (sim.pos[1] - sim.pos[0]) / np.linalg.norm(sim.pos[1] - sim.pos[0])
     fn = f @ n
     ft = np.linalg.norm(f - fn * n)
     mu = 0.5773502691896257 if joint else 0.2

@@ -11,15 +11,24 @@ modelled region is shifted into it (it is the top of the specimen, centred in y,
 Physics: every particle gets the index of the slab between two planes its centre lies in (at
 bonding). A bond whose two particle centres lie in different slabs is no bond: it becomes a joint
 contact (engine kind BROKEN, crack_type JOINT), with no tensile strength and a Coulomb friction
-coefficient tan(friction_angle) instead of the particles' friction; contacts that form later between
-particles of different slabs are joint contacts too (flagged at every neighbour-list rebuild). The
-joint friction travels in the packed law parameters (laws.MU_J), the flag in the per-interaction
-crack_type array, so the kernel signature does not grow.
+coefficient tan(friction_angle) instead of the particles' friction. These former bonds are smooth
+joints (the translational part of Mas Ivars et al.'s smooth-joint model): their normal is the joint's
+normal, not the line of centres, their closure is measured along it from the separation at bonding
+(kept in crack_pos[k, 0]), the force passes through the centres, and they act while the two grains
+still face each other (in-plane offset < r_i + r_j). So the pair slides along the plane instead of
+riding over the other grain, and the joint is as smooth as its plane (a joint of sphere contacts is
+rough at the grain scale: its slip strength at cohesion 0 was ~70 % of the intact UCS at beta_n 60 deg).
+Contacts that form later between particles of different slabs are ordinary sphere contacts with the
+joint friction (flagged at every neighbour-list rebuild). The joint friction and normal travel in the
+packed law parameters (laws.MU_J, NJX..NJZ), the flag in the per-interaction crack_type array, so the
+kernel signature does not grow.
 
 Joint cohesion (`cohesion`, Pa, this solver's own field, default 0, for verification against Jaeger's
-plane of weakness): a shear-only strength. Each joint contact whose pair touched at bonding keeps a
+plane of weakness): a shear-only strength. Each smooth joint whose pair touched at bonding keeps a
 cohesive force c_k (stored in the per-interaction `coh` array, N for joint contacts) added to its
-Coulomb limit, mu_j F_n + c_k, and loses it for good when it slips; it never carries tension. The c_k
+Coulomb limit, mu_j F_n + c_k, perfectly plastic (kept while it slips, as Jaeger's criterion assumes the
+whole c + sigma_n tan(phi_j) mobilised at slip; a brittle c_k, lost at the first slip, failed
+progressively and gave 0.43-0.48 of Jaeger's strength at smoke size); it never carries tension. The c_k
 of one plane add up to cohesion x the plane's area inside the specimen, shared in proportion to the
 bond areas; that area is estimated from the particles the plane cuts (Delesse: the solid fraction of
 a section equals the solid fraction of the volume): sum pi (r^2 - d^2) / (1 - porosity).
@@ -76,11 +85,12 @@ class Joints:
     # ---- physics -------------------------------------------------------------------------------
     def apply(self, sim, *, frame_shift=(0.0, 0.0, 0.0), porosity=0.4):
         """Turn the bonds across the planes into joint contacts (call after sim.bond, before running)."""
-        from ..laws import BROKEN, MU_J
+        from ..laws import BROKEN, MU_J, NJX, NJY, NJZ
         xs = sim.pos + np.asarray(frame_shift, float)
         slab = self.slab(xs)
         sim.joint_slab = slab
         sim.par[MU_J] = math.tan(math.radians(self.friction_angle_deg))
+        sim.par[NJX], sim.par[NJY], sim.par[NJZ] = self.normal
         nb = sim.nb
         i, j = sim.ii[:nb], sim.jj[:nb]
         cross = slab[i] != slab[j]
@@ -91,6 +101,10 @@ class Joints:
         sim.mb[k] = 0.0
         sim.mt[k] = 0.0
         sim.coh[k] = 0.0
+        # smooth joint: the pair's closure is measured along the joint normal from its separation now
+        d = sim.pos[j[k]] - sim.pos[i[k]]
+        sim.crack_pos[k, 0] = np.abs(d @ self.normal)
+        sim.crack_pos[k, 1:] = 0.0
         if self.cohesion > 0.0 and len(k):
             r = sim.rad
             touching = sim.d0[k] <= r[i[k]] + r[j[k]]
