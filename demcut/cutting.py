@@ -134,6 +134,7 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 progress(sim.step, total_steps, d, fc, t_prev + time.time() - t0)
             if meta.get("chip_at") is not None:
                 if d >= meta["chip_at"] + after_chip:
+                    meta["stopped_by"] = "after_chip"
                     break
                 if drop_fraction is not None and fc < (1.0 - drop_fraction) * max(hist["fc"]):
                     meta["stopped_by"] = "force drop"
