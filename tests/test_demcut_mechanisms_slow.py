@@ -157,3 +157,29 @@ def test_wear_fmax_grows_with_tip_radius(layer_b):
     print("wear: F-max mean kN", m / 1e3, "half-range", spread / 1e3)
     for a in range(len(radii) - 1):
         assert m[a + 1] - m[a] > max(spread[a], spread[a + 1]), (m, spread)
+
+
+@pytest.mark.slow
+def test_wear_sphere_tip_hertz_below_tangency():
+    # bonus check of the worn-tip geometry: an elastic indentation by a 4 mm tip sphere stays on the sphere
+    # up to the tangency depth r_t (1 - sin 40 deg) = 1.43 mm, so F = 4/3 E/(1 - nu^2) sqrt(r_t) h^1.5 (Hertz).
+    # Same set-up as test_sneddon_cone_fine (0.5 mm grains, frictionless pick, region clamped 18 x 20 x 14 mm,
+    # mass scaling 100), whose cone gave exponent 1.84 for 2 and F / Sneddon 1.50 (the clamped region and the
+    # discrete surface stiffen it): bands exponent 1.3-1.8 over 0.6-1.2 mm, F / Hertz 0.8-1.8 at 1.2 mm
+    from demcut.virtual_tests import ucs_test
+    mat = table5_material()
+    u = ucs_test(mat, 0.5e-3, "smoke", elastic=True, max_strain=2e-3, ucs_guess=20e6, young_guess=3e9)
+    st = IndentationSetup(resolution=0.5e-3, max_depth=1.2e-3, model_region=(0.018, 0.02, 0.014),
+                          mass_scaling=100.0, record_every=200, grade_factor=3.0, grade_length=5e-3,
+                          pack_region=None, stop_at_chip=False)
+    rt = 4e-3
+    r = run_indentation(mat, Pick(friction=0.0), st, elastic=True, mechanisms=(Wear(rt),))
+    h, F = r.displacement, r.force_cutting
+    sel = h > 0.6e-3
+    expo = np.polyfit(np.log(h[sel]), np.log(F[sel]), 1)[0]
+    k = int(np.argmax(h))
+    hertz = 4 / 3 * u.young / (1 - u.poisson ** 2) * math.sqrt(rt) * h[k] ** 1.5
+    print(f"Hertz: exponent {expo:.3f} (1.5), F/Hertz {F[k] / hertz:.3f} at h {h[k] * 1e3:.2f} mm, "
+          f"E {u.young / 1e9:.2f} GPa, nu {u.poisson:.3f}, {r.n_bodies} particles")
+    assert 1.3 < expo < 1.8, expo
+    assert 0.8 < F[k] / hertz < 1.8, F[k] / hertz
