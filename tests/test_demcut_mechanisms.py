@@ -62,7 +62,7 @@ def test_validation_names_field_value_and_range(make, field, value):
     with pytest.raises(ValueError) as e:
         make()
     msg = str(e.value)
-    assert field in msg and value in msg and "[" in msg or "(" in msg, msg
+    assert field in msg and value in msg and ("[" in msg or "(" in msg), msg
 
 
 def test_rate_factor_must_stay_positive_and_one_of_each_kind():
