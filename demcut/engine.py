@@ -312,6 +312,11 @@ class Simulation:
                 self.joint_slab = np.zeros(0, np.int64)
                 continue
             setattr(self, k, np.ascontiguousarray(d[k]).copy())
+        if len(self.par) < NPAR:
+            # a checkpoint from before the joint parameters (MU_J, NJX..NJZ): they were off
+            self.par = np.concatenate([self.par, np.zeros(NPAR - len(self.par))])
+        if len(self.pick_geom) < 6:
+            self.pick_geom = np.concatenate([self.pick_geom, np.zeros(6 - len(self.pick_geom))])
         self.step = int(d["step"]); self.time = float(d["time"]); self.dt = float(d["dt"])
         self.nb = int(d["nb"]); self.skin = float(d["skin"]); self.pick_on = bool(d["pick_on"])
         self.n = len(self.rad)
