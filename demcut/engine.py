@@ -106,6 +106,7 @@ class Simulation:
         self.nb = 0
         # slab index of each particle between joint planes (mechanisms/joints.py); empty: no joints
         self.joint_slab = np.zeros(0, np.int64)
+        self.joint_h0 = np.zeros(0)
         self._set_interactions(np.zeros(0, np.int32), np.zeros(0, np.int32))
         self.bptr = np.zeros(n + 1, np.int64); self.bpartner = np.zeros(0, np.int32)
         self.fbuf = None
@@ -298,7 +299,7 @@ class Simulation:
     STATE = ["pos", "vel", "angvel", "rad", "mass", "inertia", "fixmode", "vpresc", "par", "acc",
              "ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step",
              "crack_type", "crack_pos", "plane_pt", "plane_n", "plane_v", "pick_c", "pick_a", "pick_v",
-             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab"]
+             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab", "joint_h0"]
 
     def state(self):
         d = {k: getattr(self, k) for k in self.STATE}
@@ -308,8 +309,8 @@ class Simulation:
 
     def load_state(self, d):
         for k in self.STATE:
-            if k == "joint_slab" and k not in d:
-                self.joint_slab = np.zeros(0, np.int64)
+            if k in ("joint_slab", "joint_h0") and k not in d:
+                setattr(self, k, np.zeros(0, np.int64 if k == "joint_slab" else float))
                 continue
             setattr(self, k, np.ascontiguousarray(d[k]).copy())
         if len(self.par) < NPAR:

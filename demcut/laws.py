@@ -22,9 +22,8 @@ LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
 # crack_type: 1 tensile crack, 2 shear crack, 3 joint contact (mechanisms/joints.py: friction par[MU_J]
-# instead of par[MU]; a sphere contact's cohesive force coh[k] (N) is lost when it slips). A joint contact that
-# was a bond (d0 > 0) is a smooth joint: normal along the joint's normal par[NJX:NJZ+1], closure measured
-# from its separation along that normal at bonding, stored in crack_pos[k, 0]
+# instead of par[MU]). A joint contact is a smooth joint: normal along the joint's normal par[NJX:NJZ+1],
+# closure measured from the pair's separation along that normal at bonding, stored in crack_pos[k, 0]
 TENSILE, SHEAR, JOINT = 1, 2, 3
 
 
@@ -68,7 +67,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                 d = np.sqrt(dx * dx + dy * dy + dz * dz)
                 L = ri + rj
                 kd = kind[k]
-                if kd != INTACT and d0[k] > 0.0 and crack_type[k] == JOINT:
+                if kd != INTACT and crack_type[k] == JOINT:
                     # smooth joint (Mas Ivars et al. 2011, translational part): the pair slides along the joint
                     # plane instead of riding over the other grain, so the joint is as rough as its plane
                     gx = par[NJX]; gy = par[NJY]; gz = par[NJZ]
@@ -311,7 +310,7 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par, crack_type, 
             else:
                 kn = 2.0 * Ec * ri * rj / L
                 e += 0.5 * kn * (d0[k] - d) ** 2 + 0.5 * s2 / (kn / kratio)
-        elif d0[k] > 0.0 and crack_type[k] == JOINT:
+        elif crack_type[k] == JOINT:
             dx = pos[j, 0] - pos[i, 0]; dy = pos[j, 1] - pos[i, 1]; dz = pos[j, 2] - pos[i, 2]
             gn = abs(dx * par[NJX] + dy * par[NJY] + dz * par[NJZ])
             ovj = crack_pos[k, 0] - gn

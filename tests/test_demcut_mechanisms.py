@@ -196,6 +196,12 @@ def test_joint_bonds_become_joint_contacts_in_a_specimen():
     assert np.all(sim.crack_type[:sim.nb][cross] == JOINT) and np.all(sim.kind[:sim.nb][cross] == BROKEN)
     assert np.all(sim.kind[:sim.nb][~cross] == INTACT) and (~cross).sum() == nb0 - cross.sum()
     assert np.all(sim.sig_t[:sim.nb][cross] == 0.0)
+    # contacts across the plane from the neighbour list are smooth joints too, their closure referred to
+    # the grains' separation along the normal at bonding
+    ci, cj = sim.ii[sim.nb:], sim.jj[sim.nb:]
+    cc = (sim.pos[ci, 2] - 0.016) * (sim.pos[cj, 2] - 0.016) < 0
+    assert np.all(sim.crack_type[sim.nb:][cc] == JOINT) and np.all(sim.crack_type[sim.nb:][~cc] == 0)
+    np.testing.assert_allclose(sim.crack_pos[sim.nb:][cc, 0], np.abs(sim.pos[cj[cc], 2] - sim.pos[ci[cc], 2]))
 
 
 def test_worn_flat_distance():

@@ -18,8 +18,11 @@ normal, not the line of centres, their closure is measured along it from the sep
 still face each other (in-plane offset < r_i + r_j). So the pair slides along the plane instead of
 riding over the other grain, and the joint is as smooth as its plane (a joint of sphere contacts is
 rough at the grain scale: its slip strength at cohesion 0 was ~70 % of the intact UCS at beta_n 60 deg).
-Contacts that form later between particles of different slabs are ordinary sphere contacts with the
-joint friction (flagged at every neighbour-list rebuild). The joint friction and normal travel in the
+Contacts that form later between particles of different slabs (after slip) are smooth joints too,
+flagged at every neighbour-list rebuild, their closure measured from the two grains' separation along
+the normal at bonding (so two blocks that only slide stay force-free across the joint, whichever
+grains face each other); they carry no cohesion. (With sphere contacts there the stress rose again
+after a slip of about a grain radius: 12.19 MPa at beta 45 against a 7-7.7 MPa first-slip plateau.) The joint friction and normal travel in the
 packed law parameters (laws.MU_J, NJX..NJZ), the flag in the per-interaction crack_type array, so the
 kernel signature does not grow.
 
@@ -89,6 +92,7 @@ class Joints:
         xs = sim.pos + np.asarray(frame_shift, float)
         slab = self.slab(xs)
         sim.joint_slab = slab
+        sim.joint_h0 = sim.pos @ self.normal       # each grain's position along the normal at bonding
         sim.par[MU_J] = math.tan(math.radians(self.friction_angle_deg))
         sim.par[NJX], sim.par[NJY], sim.par[NJZ] = self.normal
         nb = sim.nb
@@ -125,7 +129,10 @@ class Joints:
 
 def flag_contacts(sim, first):
     """Flag the neighbour-list contacts (from index `first`) between particles of different slabs as
-    joint contacts (no cohesion). Called by the engine at every rebuild when joints are on."""
+    smooth joints (no cohesion), their closure measured from the two grains' separation along the
+    normal at bonding. Called by the engine at every rebuild when joints are on."""
     slab = sim.joint_slab
-    cross = slab[sim.ii[first:]] != slab[sim.jj[first:]]
-    sim.crack_type[first:][cross] = JOINT
+    ci, cj = sim.ii[first:], sim.jj[first:]
+    cross = np.nonzero(slab[ci] != slab[cj])[0]
+    sim.crack_type[first + cross] = JOINT
+    sim.crack_pos[first + cross, 0] = np.abs(sim.joint_h0[cj[cross]] - sim.joint_h0[ci[cross]])
