@@ -17,8 +17,13 @@ if not any(k in _os.environ for k in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_
 
 from .calibrate import Calibration, calibrate
 from .cutting import RunResult, run_indentation, run_linear_cut
+from .virtual_tests import LabResult, virtual_test
+from .mechanisms import MECHANISMS, Confinement, Joints, Moisture, Rate, Wear
 from .material import Material, fracture_energy_estimate
 from .setups import IndentationSetup, LinearCutSetup, Pick
 
-__all__ = ["Calibration", "IndentationSetup", "LinearCutSetup", "Material", "Pick", "RunResult", "calibrate",
-           "fracture_energy_estimate", "run_indentation", "run_linear_cut"]
+__version__ = "0.2.0"
+
+__all__ = ["MECHANISMS", "Calibration", "Confinement", "IndentationSetup", "Joints", "LabResult", "LinearCutSetup",
+           "Material", "Moisture", "Pick", "Rate", "RunResult", "Wear", "calibrate", "fracture_energy_estimate",
+           "run_indentation", "run_linear_cut", "virtual_test"]

@@ -1,7 +1,8 @@
 """Rigid conical pick with a spherical tip: signed distance and node-to-surface penalty contact.
 
 Pick state vector (float64, see `pick_vector`): tip-sphere centre c (3), axis a from tip to shank (3),
-half-angle alpha, tip radius r_t, friction mu, velocity (3). Geometry from PHYSICS.md: with w = x - c,
+half-angle alpha, tip radius r_t, friction mu, velocity (3), and s_f, the axial position (from c) of a
+worn flat normal to the axis (-inf: no flat; mechanisms/wear.py). Geometry from PHYSICS.md: with w = x - c,
 s = w.a, rho = |w - s a|, the nearest pick point is on the sphere when s cos(alpha) + rho sin(alpha) < 0.
 """
 from __future__ import annotations
@@ -11,21 +12,34 @@ import math
 import numpy as np
 from numba import njit
 
-N_PICK = 12  # c(0:3) a(3:6) alpha(6) r_t(7) mu(8) v(9:12)
+N_PICK = 13  # c(0:3) a(3:6) alpha(6) r_t(7) mu(8) v(9:12) s_f(12)
 
 
-def pick_vector(centre, axis, tip_angle_deg, tip_radius, friction, velocity) -> np.ndarray:
+def pick_vector(centre, axis, tip_angle_deg, tip_radius, friction, velocity, flat=-math.inf) -> np.ndarray:
     a = np.asarray(axis, float)
     a = a / np.linalg.norm(a)
     return np.concatenate([np.asarray(centre, float), a, [math.radians(tip_angle_deg) / 2, tip_radius,
-                                                           friction], np.asarray(velocity, float)])
+                                                           friction], np.asarray(velocity, float), [flat]])
 
 
 @njit(inline="always", cache=True)
 def cone_distance(x0, x1, x2, pk):
-    """Signed distance of point x to the pick (negative inside) and the pick's outward normal there."""
+    """Signed distance of point x to the pick (negative inside) and the pick's outward normal there.
+
+    With a worn flat at s_f = pk[12] the pick is the spherocone cut by the half-space s >= s_f: inside it
+    the distance is the larger of the two (both convex), outside that is a lower bound (candidates only)."""
     w0, w1, w2 = x0 - pk[0], x1 - pk[1], x2 - pk[2]
     s = w0 * pk[3] + w1 * pk[4] + w2 * pk[5]
+    d_flat = pk[12] - s
+    d, n0, n1, n2 = spherocone_distance(w0, w1, w2, s, pk)
+    if d_flat > d:
+        return d_flat, -pk[3], -pk[4], -pk[5]
+    return d, n0, n1, n2
+
+
+@njit(inline="always", cache=True)
+def spherocone_distance(w0, w1, w2, s, pk):
+    """Signed distance and outward normal of the cone with its tangent tip sphere (w = x - c, s = w . a)."""
     r0, r1, r2 = w0 - s * pk[3], w1 - s * pk[4], w2 - s * pk[5]
     rho = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     ca, sa, rt = math.cos(pk[6]), math.sin(pk[6]), pk[7]

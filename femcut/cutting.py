@@ -15,7 +15,10 @@ import numpy as np
 
 from . import checkpoint
 from . import explicit as ex
+from . import mechanisms as mech_
 from .discretise import discretise
+from .mechanisms import confinement as confinement_
+from .mechanisms import wear as wear_
 from .mesh import box, graded_axis
 from .output import write_history_csv, write_vtu
 from .setups import IndentationSetup, LinearCutSetup, Pick
@@ -66,18 +69,43 @@ def linear_cut_mesh(setup: LinearCutSetup, pick: Pick):
     return box(x, y, z)
 
 
-def cone_radius_at(pick: Pick, height_above_tip: float) -> float:
-    """Radius of the pick's section at a height above its lowest point (spherical tip, then cone)."""
-    a, rt = math.radians(pick.tip_angle_deg) / 2, pick.tip_radius
-    s = height_above_tip - rt  # axial distance above the tip-sphere centre
-    if s <= -rt * math.sin(a):  # below the tangent circle: still on the sphere
-        return math.sqrt(max(rt * rt - s * s, 0.0))
-    return (rt + s * math.sin(a)) / math.cos(a)
+def cone_radius_at(pick: Pick, height_above_tip: float, flat: float = -math.inf) -> float:
+    """Radius of the pick's section at a height above its lowest point (worn flat, spherical tip, then cone;
+    `flat` is the flat's axial position from the tip-sphere centre, mechanisms/wear.py)."""
+    return wear_.section_radius(pick.tip_angle_deg, pick.tip_radius, flat, height_above_tip)
+
+
+# ------------------------------------------------------------------------------------------------ mechanisms
+def _mechanisms(material, pick, mechanisms):
+    """Check the mechanisms; the material and pick they change, and the worn flat's position."""
+    mech = mech_.collect(mechanisms)
+    material = mech_.strength_material(material, mech)
+    flat = -math.inf
+    if "wear" in mech:
+        pick = mech["wear"].apply_pick(pick)
+        flat = mech["wear"].flat_position(pick.tip_angle_deg)
+    return mech, material, pick, flat
+
+
+def _apply_mechanisms(sim, mech, elastic, size):
+    """Joints into the element data, then the confining preload; returns what to put in info."""
+    info = {"mechanisms": [type(m).__name__ for m in mech_.key(mech)]}
+    d = sim.disc
+    if "joints" in mech and not elastic:
+        j = mech["joints"]
+        jn = j.element_normals(d.points, d.conn)
+        sim.set_joints(jn, *j.kernel_params())
+        info["joint_elements"] = int(jn[:, 3].sum())
+        info["joint_offset_m"] = j.plane_offset()
+    if "confinement" in mech:
+        forces = mech["confinement"].box_forces(d.points, d.conn)
+        info.update(confinement_.preload(sim, forces, max(size)))
+    return info
 
 
 # ------------------------------------------------------------------------------------------------ driver
 def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progress, resume, key, snapshots,
-           stop_on_drop=None, n_bodies):
+           stop_on_drop=None, n_bodies, mechanisms=()):
     """Chunk loop shared by both tests: progress, fragments, snapshots, Ctrl-C checkpoint, resume."""
     t0 = time.perf_counter()
     hist = {k: [] for k in ("t", "travel", "fx", "fy", "fz", "eroded", "fragments", "chips", "ct", "cs")}
@@ -86,7 +114,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
         out_dir.mkdir(parents=True, exist_ok=True)
     wall_before = 0.0
     if resume and out_dir is not None:
-        loaded = checkpoint.load(out_dir, key)
+        loaded = checkpoint.load(out_dir, key, mechanisms)
         if loaded is not None:
             st, h = loaded
             sim.load_state(st)
@@ -104,14 +132,13 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
             rows = sim.run_chunk(chunk, sample_every)
             frag = sim.detach_fragments()
             chips = sim.chip_volume
-            crushed = _crushed_volume(sim)
             for r in rows:
                 hist["t"].append(r[ex.S_T])
                 hist["travel"].append(r[ex.S_TRAVEL])
                 hist["fx"].append(r[ex.S_FPX])
                 hist["fy"].append(r[ex.S_FPY])
                 hist["fz"].append(r[ex.S_FPZ])
-                hist["eroded"].append(r[ex.S_ERODED_VOL] + crushed)
+                hist["eroded"].append(r[ex.S_ERODED_VOL])
                 hist["fragments"].append(frag)
                 hist["chips"].append(chips)
                 hist["ct"].append(r[ex.S_CRACK_T])
@@ -132,11 +159,13 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
         interrupted = True
     wall = wall_before + time.perf_counter() - t0
     if interrupted and out_dir is not None:
-        checkpoint.save(out_dir, key, sim.state(), {**hist, "wall": wall})
+        checkpoint.save(out_dir, key, sim.state(), {**hist, "wall": wall}, mechanisms)
     if out_dir is not None and not interrupted and snaps_done < snapshots:
         write_vtu(out_dir / f"femcut_{snaps_done:02d}_final.vtu", sim)
     fc, fn, fs = to_contract(np.array(hist["fx"]), np.array(hist["fy"]), np.array(hist["fz"]))
-    vol = np.maximum.accumulate(np.array(hist["eroded"]) + np.array(hist["fragments"])) if hist["t"] else np.zeros(0)
+    # the accounted volume as it is: eroded (and, with crushed_keeps_pressure, crushed in place) + fragments,
+    # each element counted once (explicit.one_element, Simulation.detach_fragments), so it cannot decrease
+    vol = np.array(hist["eroded"]) + np.array(hist["fragments"]) if hist["t"] else np.zeros(0)
     en = sim.energies()
     work = en["work_pick"]
     info = {"dt": float(sim.dt if hasattr(sim, "dt") else dt), "mass_scaling": sim.mass_scaling,
@@ -152,14 +181,6 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
     if out_dir is not None:
         write_history_csv(out_dir / "history.csv", res)
     return res
-
-
-def _crushed_volume(sim):
-    """Volume of the crushed elements that stay in place (crushed_keeps_pressure): cut rock all the same,
-    it has lost its strength; 0 in the default model, where such elements erode."""
-    if not sim.material.crushed_keeps_pressure:
-        return 0.0
-    return float(sim.disc.vol[(sim.alive == 1) & (sim.dmc >= sim.material.critical_damage)].sum())
 
 
 def _first_chip(drop_fraction, extra_travel):
@@ -178,8 +199,10 @@ def _first_chip(drop_fraction, extra_travel):
 
 
 # ------------------------------------------------------------------------------------------------ tests
-def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=None, progress=None, resume=False,
-                    elastic=False) -> RunResult:
+def run_indentation(material, pick: Pick, setup: IndentationSetup, *, mechanisms=(), out_dir=None, progress=None,
+                    resume=False, elastic=False) -> RunResult:
+    material0, pick0 = material, pick
+    mech, material, pick, flat = _mechanisms(material, pick, mechanisms)
     disc = discretise(indentation_mesh(setup))
     sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
     x = disc.points
@@ -190,22 +213,34 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, out_dir=No
     sim.prescribe(base, 2)
     sim.anchor = base
     sim.min_chip_volume = setup.min_chip_volume
-    centre = (setup.edge_distance, 0.0, pick.tip_radius)  # lowest pick point on the top face (z = 0)
-    sim.set_pick(pick, centre, (0, 0, 1), (0, 0, -setup.velocity), setup.penalty_scale)
+    # lowest pick point (the tip, or the worn flat) on the top face (z = 0)
+    centre = (setup.edge_distance, 0.0, wear_.lowest_depth(pick.tip_angle_deg, pick.tip_radius, flat))
+    sim.set_pick(pick, centre, (0, 0, 1), (0, 0, -setup.velocity), setup.penalty_scale, flat)
     sim.ramp_time = 0.05e-3 / setup.velocity  # reach full speed within the first 0.025 mm
+    mech_info = _apply_mechanisms(sim, mech, elastic, setup.model_region or setup.specimen_size)
 
     def to_contract(fx, fy, fz):  # cutting = along the axis (resisting +), normal = towards x = 0
         return fz, -fx, fy
 
     stop = _first_chip(setup.drop_fraction, 0.25e-3) if (setup.stop_after_drop and not elastic) else None
-    key = checkpoint.inputs_key("indentation", material, pick, setup, elastic)
-    return _drive(sim, total_travel=setup.max_depth, speed=setup.velocity, to_contract=to_contract,
-                  out_dir=out_dir, progress=progress, resume=resume, key=key, snapshots=setup.snapshots,
-                  stop_on_drop=stop, n_bodies=disc.n_elements)
+    key = checkpoint.inputs_key("indentation", material0, pick0, setup, elastic, *_key_tail(mech))
+    res = _drive(sim, total_travel=setup.max_depth, speed=setup.velocity, to_contract=to_contract,
+                 out_dir=out_dir, progress=progress, resume=resume, key=key, snapshots=setup.snapshots,
+                 stop_on_drop=stop, n_bodies=disc.n_elements, mechanisms=mech_.key(mech))
+    res.info.update(mech_info)
+    return res
 
 
-def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, out_dir=None, progress=None, resume=False,
-                   elastic=False) -> RunResult:
+def _key_tail(mech):
+    """The mechanisms in the checkpoint key: nothing without any (the keys of older checkpoints stand)."""
+    k = mech_.key(mech)
+    return (("mechanisms", k),) if k else ()
+
+
+def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, mechanisms=(), out_dir=None, progress=None,
+                   resume=False, elastic=False) -> RunResult:
+    material0, pick0 = material, pick
+    mech, material, pick, flat = _mechanisms(material, pick, mechanisms)
     disc = discretise(linear_cut_mesh(setup, pick))
     sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
     x = disc.points
@@ -216,16 +251,20 @@ def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, out_dir=None,
     sim.prescribe(base, 2)
     sim.anchor = base
     sim.min_chip_volume = setup.min_chip_volume
-    r_top = cone_radius_at(pick, setup.depth_of_cut)
-    centre = (-r_top - setup.start_clearance, 0.0, -setup.depth_of_cut + pick.tip_radius)
-    sim.set_pick(pick, centre, (0, 0, 1), (setup.velocity, 0, 0), setup.penalty_scale)
+    r_top = cone_radius_at(pick, setup.depth_of_cut, flat)
+    low = wear_.lowest_depth(pick.tip_angle_deg, pick.tip_radius, flat)
+    centre = (-r_top - setup.start_clearance, 0.0, -setup.depth_of_cut + low)
+    sim.set_pick(pick, centre, (0, 0, 1), (setup.velocity, 0, 0), setup.penalty_scale, flat)
     sim.ramp_time = 0.5 * setup.start_clearance / setup.velocity
+    mech_info = _apply_mechanisms(sim, mech, elastic, setup.block_size)
 
     def to_contract(fx, fy, fz):  # cutting resists +x travel, normal pushes the pick up out of the rock
         return -fx, fz, fy
 
-    key = checkpoint.inputs_key("linear_cut", material, pick, setup, elastic)
+    key = checkpoint.inputs_key("linear_cut", material0, pick0, setup, elastic, *_key_tail(mech))
     res = _drive(sim, total_travel=setup.travel, speed=setup.velocity, to_contract=to_contract, out_dir=out_dir,
-                 progress=progress, resume=resume, key=key, snapshots=setup.snapshots, n_bodies=disc.n_elements)
+                 progress=progress, resume=resume, key=key, snapshots=setup.snapshots, n_bodies=disc.n_elements,
+                 mechanisms=mech_.key(mech))
     res.info["pick_start_x_m"] = centre[0]
+    res.info.update(mech_info)
     return res

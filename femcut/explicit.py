@@ -12,6 +12,16 @@ Speed (see README, Speed): the kernels are compiled with fastmath={"contract"} o
 a * b + c into one FMA (a round-off change, more accurate if anything; no reassociation, no NaN/Inf
 assumptions). Without it numba emits no FMA at all and the element loop is about 1.4x slower.
 
+Mechanisms (femcut/mechanisms/) enter `advance` through two packed arguments, and cost nothing without them:
+- `elem` = (band, jlist, jblk, jn): the crack band, the joint elements, the thread block of each, and the
+  per-element joint normals (Ne, 4; zero rows off the joints). After the element loop, `joint_correction`
+  replaces the force of each live joint element by the one of its joint-capped stress (serial, joint
+  elements only; mechanisms/joints.py).
+- `bc` = (presc, vpresc, fidx, fval): the prescribed dofs and velocities, and the nodes with a constant
+  external force and that force (confinement), added into the force buffers before the integration.
+Both are applied outside the fastmath element and integration loops on purpose: with FMA contraction a
+changed control flow in those loops changes which products fuse, i.e. the bits of every run without them.
+
 Accumulators `acc` (float64, in/out): see the ACC_* indices.
 Samples (one row per `sample_every` steps, means over the sample): see the S_* indices.
 """
@@ -24,7 +34,8 @@ from numba import njit, prange
 
 from .contact import apply_contact
 from .damage import strain_limit_exceeded, update_stress
-from .material import P_DP_A, P_E, P_ELASTIC, P_LAMBDA, P_MU, P_STRAIN_LIMIT
+from .material import P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_J_COH, P_J_TAN, P_LAMBDA, P_MU, P_STRAIN_LIMIT
+from .mechanisms.joints import joint_cap
 
 (ACC_T, ACC_ERODED_VOL, ACC_CRACK_T, ACC_CRACK_S, ACC_N_ERODED, ACC_W_PICK, ACC_W_BC, ACC_D_DAMP, ACC_D_FRIC,
  ACC_TRAVEL) = range(10)
@@ -38,6 +49,8 @@ FM = {"contract"}  # FMA contraction only (see the module docstring)
 SAFE_H2 = 0.0625
 SQRT3 = math.sqrt(3.0)
 NODE_CHUNK = 2048  # nodes per chunk of the integration loop (chunks are scheduled dynamically)
+# crack bit: the element's volume is in the cut volume already (crushed in place, crushed_keeps_pressure)
+COUNTED = 16
 
 
 @njit(inline="always", cache=True, fastmath=FM)
@@ -101,7 +114,9 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e, damage on
     (with damage off `element_forces` calls `elastic_element` instead).
 
-    Returns (new tensile cracks, new shear cracks, eroded 0/1).
+    Returns (new tensile cracks, new shear cracks, eroded 0/1, volume newly cut). The volume is the
+    element's when it erodes, or, with crushed_keeps_pressure, when it is crushed in place (d_c reaching
+    d_crit: it stays, but it is cut rock); an element is counted once (crack bit COUNTED).
 
     Fast path: an undamaged element whose stress bounds stay below both damage histories and whose
     displacement gradient is far from the strain limit and from inversion has the elastic stress; the
@@ -147,7 +162,11 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
         if why != 0:
             alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
             cause[e] = why
-            return nt, ns, 1
+            return nt, ns, 1, 0.0 if (crack[e] & COUNTED) != 0 else vol[e]
+        if prm[P_CRUSH_P] != 0.0 and (crack[e] & COUNTED) == 0 and dmc[e] >= prm[P_DCRIT]:
+            crack[e] |= COUNTED
+            add_nodal_forces(e, kconn, kgrad, vol[e], st[0], st[1], st[2], st[3], st[4], st[5], res)
+            return nt, ns, 0, vol[e]
         s00 = st[0]
         s11 = st[1]
         s22 = st[2]
@@ -155,7 +174,7 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
         s02 = st[4]
         s12 = st[5]
     add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
-    return nt, ns, 0
+    return nt, ns, 0, 0.0
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
@@ -192,16 +211,43 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
             continue
         for e in range(elo[b], elo[b + 1]):
             if alive[e] == 1:
-                nt, ns, er = one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
-                                         crack, res)
+                nt, ns, er, dv = one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
+                                             crack, res)
                 new_t += nt
                 new_s += ns
+                vol_erode += dv
                 if er:
                     n_erode += 1
-                    vol_erode += vol[e]
                     e_min = min(e_min, np.int64(e))  # int64: mixed with uint64 numba would give a float
                     e_max = max(e_max, np.int64(e))
     return new_t, new_s, n_erode, vol_erode, e_min, e_max
+
+
+@njit(cache=True, fastmath=FM)
+def joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, crack, buf):
+    """Joint elements: their force from the element loop is replaced by the one of the joint-capped stress.
+
+    The element loop has already updated the element's damage this step, so `update_stress` gives the
+    same nominal stress again (nothing can grow twice); the difference of the capped and that stress goes
+    into the force buffer of the element's thread block. Returns the new (tensile, shear) cracks."""
+    nt = 0
+    ns = 0
+    for j in range(jlist.shape[0]):
+        e = jlist[j]
+        if alive[e] != 1:
+            continue
+        h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
+        eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+        st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+        cr0 = crack[e]
+        sc = joint_cap(e, st[0], st[1], st[2], st[3], st[4], st[5], jn, prm[P_J_TAN], prm[P_J_COH], crack)
+        cr1 = crack[e]
+        nt += (cr1 & 1) - (cr0 & 1)
+        ns += ((cr1 & 2) - (cr0 & 2)) // 2
+        if sc[0] != st[0] or sc[1] != st[1] or sc[2] != st[2] or sc[3] != st[3] or sc[4] != st[4] or sc[5] != st[5]:
+            add_nodal_forces(e, kconn, kgrad, vol[e], sc[0] - st[0], sc[1] - st[1], sc[2] - st[2], sc[3] - st[3],
+                             sc[4] - st[4], sc[5] - st[5], buf[jblk[j]])
+    return nt, ns
 
 
 @njit(cache=True)
@@ -263,11 +309,13 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
 
 
 @njit(cache=True)
-def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, kconn, kgrad, vol, band, prm,
+def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, kconn, kgrad, vol, elem, prm,
             kt, kc, dmt, dmc, alive, cause, crack, node_live,
-            presc, vpresc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, bfirst, bend, res,
+            bc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, bfirst, bend, res,
             samples, acc):
     """Run n_steps steps; returns the number of sample rows written."""
+    band, jlist, jblk, jn = elem
+    presc, vpresc, fidx, fval = bc
     cout = np.zeros(4)
     cforce = np.zeros((max(1, cand.shape[0]), 3))
     n_rows = 0
@@ -279,11 +327,23 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
         ramp = 1.0 if ramp_time <= 0.0 else min(1.0, t / ramp_time)
         nt, ns, ner, ver, e_min, e_max = element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
                                                         cause, crack, buf, elo, nlo, nhi)
+        if jlist.shape[0] > 0:
+            jt, js = joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
+                                      crack, buf)
+            nt += jt
+            ns += js
+        for k in range(fidx.shape[0]):  # constant external forces, into a block copy that covers the node
+            n = fidx[k]
+            for b in range(bfirst[n], bend[n]):
+                if nlo[b] <= n < nhi[b]:
+                    for i in range(3):
+                        buf[b, n, i] += fval[k, i]
+                    break
         acc[ACC_CRACK_T] += nt
         acc[ACC_CRACK_S] += ns
+        acc[ACC_ERODED_VOL] += ver  # eroded, or crushed in place (crushed_keeps_pressure)
         if ner > 0:
             acc[ACC_N_ERODED] += ner
-            acc[ACC_ERODED_VOL] += ver
             for e in range(e_min, e_max + 1):
                 if alive[e] == -1:
                     alive[e] = 0

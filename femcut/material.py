@@ -107,9 +107,10 @@ class Material:
         out[P_ELASTIC] = 1.0 if elastic else 0.0
         out[P_ERODE_T] = 1.0 if self.erode_on_tensile_damage else 0.0
         out[P_CRUSH_P] = 1.0 if self.crushed_keeps_pressure else 0.0
+        # P_J_TAN, P_J_COH: the joints mechanism's friction (tan phi_j) and cohesion, set by Simulation.set_joints
         return out
 
 
 (P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC,
- P_ERODE_T, P_CRUSH_P) = range(14)
-N_PARAMS = 14
+ P_ERODE_T, P_CRUSH_P, P_J_TAN, P_J_COH) = range(16)
+N_PARAMS = 16

@@ -15,7 +15,8 @@ from . import explicit as ex
 from .contact import N_PICK, candidate_nodes, penalty_energy, pick_vector
 from .discretise import Discretisation
 from .fragments import fragment_labels
-from .material import Material
+from .material import P_J_COH, P_J_TAN, Material
+from .mechanisms.joints import JOINT_OPEN
 
 STATE_ARRAYS = ("u", "v", "kt", "kc", "dmt", "dmc", "alive", "cause", "crack", "node_live", "pk", "acc",
                 "fragment_id")
@@ -44,6 +45,10 @@ class Simulation:
         self.node_live = np.bincount(disc.conn.ravel(), minlength=nn).astype(np.int32)
         self.presc = np.zeros((nn, 3), np.int8)
         self.vpresc = np.zeros((nn, 3))
+        self.fidx = np.zeros(0, np.int64)  # nodes with a constant external force (confinement) ...
+        self.fval = np.zeros((0, 3))       # ... and that force
+        self.jn = np.zeros((ne, 4))        # per-element joint normals and flag (joints; mechanisms/joints.py)
+        self.jlist = np.zeros(0, np.int64)  # the joint elements
         self.group = np.zeros(0, np.int64)
         self.anchor = np.zeros(0, np.int64)  # nodes of the fixed base: fragments are what loses them
         self.ramp_time = 0.0
@@ -68,8 +73,21 @@ class Simulation:
         self.presc[nodes, dof] = 1
         self.vpresc[nodes, dof] = velocity
 
-    def set_pick(self, pick, centre, axis, velocity, penalty_scale=0.8):
-        self.pk = pick_vector(centre, axis, pick.tip_angle_deg, pick.tip_radius, pick.friction, velocity)
+    def set_external_forces(self, forces):
+        """Constant nodal forces (Nn, 3) added to every step's residual (a node of no live element takes none)."""
+        f = np.asarray(forces, dtype=float).reshape(self.disc.n_nodes, 3)
+        self.fidx = np.nonzero(np.any(f != 0.0, axis=1))[0].astype(np.int64)
+        self.fval = np.ascontiguousarray(f[self.fidx])
+
+    def set_joints(self, jn, tan_phi, cohesion):
+        """Per-element joint normals (Ne, 4; see mechanisms/joints.py) and the joints' friction and cohesion."""
+        self.jn = np.ascontiguousarray(jn, dtype=float).reshape(self.disc.n_elements, 4)
+        self.jlist = np.nonzero(self.jn[:, 3] != 0.0)[0].astype(np.int64)
+        self.prm[P_J_TAN] = tan_phi
+        self.prm[P_J_COH] = cohesion
+
+    def set_pick(self, pick, centre, axis, velocity, penalty_scale=0.8, flat=-np.inf):
+        self.pk = pick_vector(centre, axis, pick.tip_angle_deg, pick.tip_radius, pick.friction, velocity, flat)
         self.pick_v = np.asarray(velocity, float)
         self.pick_on = True
         # Penalty stiffness per node = scale x m / dt^2: as stiff as the explicit step allows (a lone
@@ -102,13 +120,14 @@ class Simulation:
         d = self.disc
         buf = self._buffers()
         elo, nlo, nhi, bfirst, bend = self._blocks(buf.shape[0])
+        jblk = (np.searchsorted(elo.astype(np.int64), self.jlist, side="right") - 1).astype(np.int64)
         # chunk size 1: the parallel loops (element blocks, node chunks) are handed out one item at a time
         # (set here, not in the kernels: numba cannot cache a function that calls set_parallel_chunksize)
         with numba.parallel_chunksize(1):
             rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
-                              self.inv_mass, d.kconn, d.kgrad, d.vol, d.band, self.prm, self.kt, self.kc, self.dmt,
-                              self.dmc, self.alive, self.cause, self.crack, self.node_live, self.presc,
-                              self.vpresc, self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
+                              self.inv_mass, d.kconn, d.kgrad, d.vol, (d.band, self.jlist, jblk, self.jn), self.prm,
+                              self.kt, self.kc, self.dmt, self.dmc, self.alive, self.cause, self.crack,
+                              self.node_live, (self.presc, self.vpresc, self.fidx, self.fval), self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
                               self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc)
         self.steps += n_steps
         self.dt = dt
@@ -163,19 +182,22 @@ class Simulation:
         """Live elements cut off from the anchor nodes become fragments: counted as cut, then removed.
 
         An element whose tensile damage has passed `crack_damage` is a crack (it keeps under a tenth of its
-        tensile stiffness): it holds nothing together, so a piece ringed by such elements is a fragment.
+        tensile stiffness): it holds nothing together, so a piece ringed by such elements is a fragment. So
+        does an open joint element (mechanisms/joints.py).
         """
         if self.anchor.size == 0:
             return 0.0
         frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes,
-                               cracked=self.dmt >= self.material.crack_damage)
+                               cracked=(self.dmt >= self.material.crack_damage) | ((self.crack & JOINT_OPEN) != 0))
         new = frag >= 0
         if new.any():
             base = self.fragment_id.max() + 1
             self.fragment_id[new] = frag[new] + base
             self.alive[new] = 0
             self.cause[new] = 4
-            piece_volumes = np.bincount(frag[new], weights=self.disc.vol[new])
+            # elements crushed in place are in the cut volume already (explicit.COUNTED): not twice
+            counted = (self.crack[new] & ex.COUNTED) != 0
+            piece_volumes = np.bincount(frag[new], weights=np.where(counted, 0.0, self.disc.vol[new]))
             self.fragment_volume += float(piece_volumes.sum())
             self.chip_volume += float(piece_volumes[piece_volumes >= self.min_chip_volume].sum())
             self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),

@@ -5,6 +5,12 @@ only the axial velocity is prescribed; loading strips over a small arc for the B
 ISRM jaws load it), with Cundall local damping 0.7 for quasi-static response. The loading rate is set
 in wave transits: the peak is reached after about `transits` times the time a P wave needs to cross the
 specimen, slow enough that inertia is a few percent of the peak force at most.
+
+`virtual_test` is the contract's entry (docs/mechanisms.md): kind `ucs`, `bts` or `triaxial` (the UCS
+cylinder with the confining stress as a pressure on its curved surface and on its top platen, applied and
+held before the axial load: mechanisms/confinement.py), with the mechanisms that change the rock (moisture,
+rate: the strengths; joints: joint elements in the specimen). Confinement and wear are conditions of the
+pick tests; a virtual test ignores them and says so in `info`.
 """
 from __future__ import annotations
 
@@ -13,8 +19,10 @@ import math
 
 import numpy as np
 
+from . import mechanisms as mech_
 from .discretise import discretise
 from .material import Material
+from .mechanisms import confinement as confinement_
 from .mesh import extruded_disc
 from .simulation import Simulation
 
@@ -41,20 +49,24 @@ class TestResult:
     stress: np.ndarray
     steps: int
     n_elements: int
+    joint_elements: int = 0
 
 
-def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=50):
+def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=50, u0=0.0):
     """Step until the load drops below stop_fraction of its peak or max_strain is passed.
 
     The load is what the supports push with on the loaded nodes, -f_int = res there (the nodes move at
     the prescribed velocity, so inertia does not enter); compression of the specimen counts positive.
+    With external forces on the loaded nodes (the triaxial cell's pressure on the platen) res includes
+    them: the load is then the deviator's. The strain counts from the mean displacement u0 of the loaded
+    nodes when the axial loading starts.
     """
     strain, force = [], []
     peak = 0.0
     while True:
         sim.run_chunk(chunk, chunk)
         f = float(sim.res[loaded, axis].sum())
-        e = float(-sim.u[loaded, axis].mean()) / length
+        e = float(-(sim.u[loaded, axis].mean() - u0)) / length
         strain.append(e)
         force.append(f)
         peak = max(peak, f)
@@ -63,28 +75,54 @@ def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk
     return np.array(strain), np.array(force)
 
 
+def _set_joints(sim, joints, elastic):
+    if joints is None or elastic:
+        return 0
+    jn = joints.element_normals(sim.disc.points, sim.disc.conn)
+    sim.set_joints(jn, *joints.kernel_params())
+    return int(jn[:, 3].sum())
+
+
 def ucs_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elastic=False,
-             max_strain=None) -> TestResult:
+             max_strain=None, confining_stress=0.0, joints=None) -> TestResult:
+    """Uniaxial compression; with `confining_stress` (Pa, compression positive) the triaxial test: the
+    pressure on the curved surface and the top platen is ramped up and held first (the top free in z),
+    then the top is driven down. `stress` is then sigma1 = the platen's deviator + sigma3, `strength` its
+    largest value, `young` the secant of the deviator between 20 and 50 % of its peak, and `strain` counts
+    from the start of the axial loading. `joints` (mechanisms.Joints) puts joint elements in the cylinder
+    (axis z, base centre at the origin)."""
     mesh = extruded_disc(vt.diameter / 2, vt.ucs_height, vt.ucs_element)
     d = discretise(mesh)
     sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
+    n_joint = _set_joints(sim, joints, elastic)
     x = d.points
     top = np.nonzero(x[:, 2] > vt.ucs_height - 1e-9)[0]
     bottom = np.nonzero(x[:, 2] < 1e-9)[0]
     centre = bottom[np.argmin(np.hypot(x[bottom, 0], x[bottom, 1]))]
-    expected = material.compressive_strength / material.young
+    s3 = float(confining_stress)
+    sin_phi = math.sin(math.radians(material.friction_angle_deg))
+    expected = (material.compressive_strength + (1 + sin_phi) / (1 - sin_phi) * s3) / material.young
     speed = expected * vt.ucs_height / (vt.transits * vt.ucs_height / sim.wave_speed)
-    sim.prescribe(top, 2, -speed)
     sim.prescribe(bottom, 2, 0.0)
     sim.prescribe([centre], 0)
     sim.prescribe([centre], 1)
-    sim.ramp_time = 2 * vt.ucs_height / sim.wave_speed
     area = float(d.vol.sum()) / vt.ucs_height  # the mesh's own section (a polygon inside the circle)
-    strain, force = _load_until_drop(sim, top, 2, vt.ucs_height, max_strain or 3 * expected, vt.stop_fraction)
-    stress = force / area
-    peak = float(stress.max())
-    young = _secant_modulus(strain, stress, peak)
-    return TestResult(peak, young, strain, stress, sim.steps, d.n_elements)
+    u0 = 0.0
+    if s3 != 0.0:
+        forces, top_area = confinement_.cylinder_forces(x, d.conn, s3, vt.ucs_height, top=True)
+        confinement_.preload(sim, forces, vt.ucs_height)
+        area = top_area   # the area the platen pressure acts on (the same polygon)
+        u0 = float(sim.u[top, 2].mean())
+    sim.prescribe(top, 2, -speed)
+    sim.ramp_time = 2 * vt.ucs_height / sim.wave_speed
+    strain, force = _load_until_drop(sim, top, 2, vt.ucs_height, max_strain or 3 * expected, vt.stop_fraction,
+                                     u0=u0)
+    deviator = force / area
+    young = _secant_modulus(strain, deviator, float(deviator.max()))
+    stress = deviator + s3
+    res = TestResult(float(stress.max()), young, strain, stress, sim.steps, d.n_elements)
+    res.joint_elements = n_joint
+    return res
 
 
 def _secant_modulus(strain, stress, peak):
@@ -97,12 +135,15 @@ def _secant_modulus(strain, stress, peak):
     return float(np.polyfit(strain[sel], stress[sel], 1)[0])
 
 
-def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elastic=False) -> TestResult:
+def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elastic=False,
+                   joints=None) -> TestResult:
+    """Brazilian disc: axis z (thickness from z = 0), loaded along y, centre at the origin."""
     r = vt.diameter / 2
     n_layers = max(3, round(vt.bts_thickness / (3 * vt.bts_element)))
     mesh = extruded_disc(r, vt.bts_thickness, vt.bts_element, n_layers=n_layers)
     d = discretise(mesh)
     sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
+    n_joint = _set_joints(sim, joints, elastic)
     x = d.points
     rad = np.hypot(x[:, 0], x[:, 1])
     rim = rad > r - 1e-9
@@ -123,4 +164,58 @@ def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup()
     strain, force = _load_until_drop(sim, top, 1, vt.diameter, 5 * expected if not elastic else expected,
                                      vt.stop_fraction)
     stress = 2 * force / (math.pi * vt.diameter * vt.bts_thickness)
-    return TestResult(float(stress.max()), float("nan"), strain, stress, sim.steps, d.n_elements)
+    res = TestResult(float(stress.max()), float("nan"), strain, stress, sim.steps, d.n_elements)
+    res.joint_elements = n_joint
+    return res
+
+
+# ------------------------------------------------------------------------------------------------ contract
+@dataclasses.dataclass
+class LabResult:
+    peak: float                      # Pa: the largest axial stress sigma1 (ucs, triaxial); Eq. 2's BTS (bts)
+    young: float                     # Pa: secant of the deviator between 20 and 50 % of its peak; nan for bts
+    confining_stress: float          # Pa
+    strain: np.ndarray
+    stress: np.ndarray               # sigma1 (ucs, triaxial) or 2 F / (pi D t) (bts), Pa
+    info: dict
+
+
+KINDS = ("ucs", "bts", "triaxial")
+
+
+def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechanisms=(), resolution,
+                 fidelity, seed=0, progress=None) -> LabResult:
+    """A virtual lab test of `material` at the fidelity's specimen mesh (calibrate.FIDELITY_TESTS).
+
+    `resolution` is the cutting-zone resolution, recorded only (the specimens carry their own mesh, as in
+    `calibrate`). `seed` draws the joints' offset unless the Joints fixes it (its own `seed` field wins
+    when it is not 0)."""
+    from .calibrate import FIDELITY_TESTS     # calibrate imports this module
+    if kind not in KINDS:
+        raise ValueError(f"kind = {kind!r}: one of {', '.join(KINDS)}")
+    if fidelity not in FIDELITY_TESTS:
+        raise ValueError(f"fidelity = {fidelity!r}: one of {', '.join(FIDELITY_TESTS)}")
+    s3 = float(confining_stress)
+    if s3 < 0.0:
+        raise ValueError(f"confining_stress = {s3!r} must be >= 0 (compression positive)")
+    if kind != "triaxial" and s3 != 0.0:
+        raise ValueError(f"confining_stress = {s3!r} is for kind 'triaxial', not {kind!r}")
+    mech = mech_.collect(mechanisms)
+    mat = mech_.strength_material(material, mech)
+    joints = mech.get("joints")
+    if joints is not None and joints.seed == 0 and seed != 0:
+        joints = dataclasses.replace(joints, seed=int(seed))
+    vt, _ = FIDELITY_TESTS[fidelity]
+    ignored = [type(mech[k]).__name__ for k in ("confinement", "wear") if k in mech]
+    if kind == "bts":
+        r = brazilian_test(mat, vt, joints=joints)
+    else:
+        r = ucs_test(mat, vt, confining_stress=s3, joints=joints)
+    if progress:
+        progress(r.steps, r.steps, 0.0, r.strength, 0.0)
+    info = {"kind": kind, "fidelity": fidelity, "resolution_m": float(resolution), "steps": r.steps,
+            "n_elements": r.n_elements, "mechanisms": [type(m).__name__ for m in mech_.key(mech)],
+            "ignored_mechanisms": ignored, "joint_elements": r.joint_elements,
+            "tensile_strength_pa": mat.tensile_strength, "cohesion_pa": mat.cohesion}
+    return LabResult(peak=r.strength, young=r.young, confining_stress=s3, strain=r.strain, stress=r.stress,
+                     info=info)
