@@ -42,7 +42,7 @@ def test_linear_cut_smoke_result_follows_the_contract(tmp_path):
     for arr in (res.force_cutting, res.force_normal, res.force_side, res.cut_volume, res.cracks_tensile,
                 res.cracks_shear):
         assert len(arr) == n
-    assert np.all(np.diff(res.cut_volume) >= 0)
+    assert np.all(np.diff(res.cut_volume) >= 0)  # the raw accounted volume (no running maximum): it must not drop
     assert res.displacement[-1] >= SMOKE_CUT.travel
     # the pick must have met the rock: resisting cutting force and upward normal force on average
     assert res.force_cutting.max() > 50.0 and res.force_normal.mean() > 0
