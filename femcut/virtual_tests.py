@@ -187,9 +187,9 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
                  fidelity, seed=0, progress=None) -> LabResult:
     """A virtual lab test of `material` at the fidelity's specimen mesh (calibrate.FIDELITY_TESTS).
 
-    `resolution` is the cutting-zone resolution, recorded only (the specimens carry their own mesh, as in
-    `calibrate`). `seed` draws the joints' offset unless the Joints fixes it (its own `seed` field wins
-    when it is not 0)."""
+    `resolution` is the cutting-zone resolution and `seed` the run's seed, both recorded only: the specimens
+    carry their own mesh (as in `calibrate`) and have no random draw; a Joints draws its offset from its
+    own `seed` field (which compare fills from the run's seed) unless its `offset` fixes it."""
     from .calibrate import FIDELITY_TESTS     # calibrate imports this module
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: one of {', '.join(KINDS)}")
@@ -203,8 +203,6 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     mech = mech_.collect(mechanisms)
     mat = mech_.strength_material(material, mech)
     joints = mech.get("joints")
-    if joints is not None and joints.seed == 0 and seed != 0:
-        joints = dataclasses.replace(joints, seed=int(seed))
     vt, _ = FIDELITY_TESTS[fidelity]
     ignored = [type(mech[k]).__name__ for k in ("confinement", "wear") if k in mech]
     if kind == "bts":
@@ -214,7 +212,7 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     if progress:
         progress(r.steps, r.steps, 0.0, r.strength, 0.0)
     info = {"kind": kind, "fidelity": fidelity, "resolution_m": float(resolution), "steps": r.steps,
-            "n_elements": r.n_elements, "mechanisms": [type(m).__name__ for m in mech_.key(mech)],
+            "n_elements": r.n_elements, "seed": int(seed), "mechanisms": [type(m).__name__ for m in mech_.key(mech)],
             "ignored_mechanisms": ignored, "joint_elements": r.joint_elements,
             "tensile_strength_pa": mat.tensile_strength, "cohesion_pa": mat.cohesion}
     return LabResult(peak=r.strength, young=r.young, confining_stress=s3, strain=r.strain, stress=r.stress,
