@@ -183,12 +183,12 @@ class Simulation:
 
         An element whose tensile damage has passed `crack_damage` is a crack (it keeps under a tenth of its
         tensile stiffness): it holds nothing together, so a piece ringed by such elements is a fragment. So
-        does an open joint element (mechanisms/joints.py).
+        does an open joint element that gapes: see `open_joints`.
         """
         if self.anchor.size == 0:
             return 0.0
         frag = fragment_labels(self.disc.conn, self.alive, self.anchor, self.disc.n_nodes,
-                               cracked=(self.dmt >= self.material.crack_damage) | ((self.crack & JOINT_OPEN) != 0))
+                               cracked=(self.dmt >= self.material.crack_damage) | self.open_joints())
         new = frag >= 0
         if new.any():
             base = self.fragment_id.max() + 1
@@ -203,6 +203,27 @@ class Simulation:
             self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),
                                             minlength=self.disc.n_nodes)
         return self.fragment_volume
+
+    def open_joints(self) -> np.ndarray:
+        """Joint elements that are open and gape: their strain across the plane, n . eps . n, has passed the
+        strain at which a tensile crack of the rock in the same element is through (the crack band's
+        e_f = G_f / (f_t h) + e0 / 2). An open joint carries nothing, but one that has just opened under a
+        passing wave would cut the rock above a horizontal joint off the base at every fragment search;
+        the rock's own cracks are counted at the same stage of opening."""
+        out = np.zeros(self.disc.n_elements, bool)
+        if self.jlist.size == 0:
+            return out
+        e = self.jlist[(self.crack[self.jlist] & JOINT_OPEN) != 0]
+        if e.size == 0:
+            return out
+        d, m = self.disc, self.material
+        h = np.einsum("kai,kaj->kij", self.u[d.conn[e]], d.grad[e])      # grad u
+        n = self.jn[e, :3]
+        e_nn = np.einsum("ki,kij,kj->k", n, h, n)
+        e0 = m.tensile_strength / m.young
+        e_f = np.maximum(m.fracture_energy / (m.tensile_strength * d.band[e]) + 0.5 * e0, 1.05 * e0)
+        out[e[e_nn >= e_f]] = True
+        return out
 
     # --- bookkeeping -------------------------------------------------------------------------------
     @property

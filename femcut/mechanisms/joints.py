@@ -21,16 +21,19 @@ traction on the plane t = s n, its normal part s_n = n . t (tension positive), v
       - s_n > 0 (no tension across the plane): the joint opens; or
       - tau > c_j - s_n tan(phi_j) (Coulomb): the joint slips;
     either way it has failed for good (its cohesion c_j is gone);
-  - failed joint, open (s_n > 0): no stress;
-  - failed joint, closed: only the traction on its plane, s_n n(x)n + tau' (n(x)m + m(x)n), m = v / tau,
-    tau' = min(tau, -s_n tan(phi_j)).
-  A failed joint element thus carries compression across its plane and friction along it, and none of
-  the rock's stress in the plane. That is a choice: the elements a plane cuts form a zig-zag band that is
-  not aligned with it, and a slip across such a band strains its elements in the plane too; keeping the
-  rock's in-plane stress there locks the slip (measured on the smoke UCS cylinder with a joint at 30 deg to
-  the axis: peak 8.1 MPa against Jaeger's 3.5 when only the plane's traction was capped, 3.9 with this law).
-  The price: a failed joint band carries no load along its plane. The stress is recomputed from the total
-  strain each step, so a slipping joint is perfectly plastic in shear on its plane with no dilatancy.
+  - failed joint, open (s_n > 0): no traction on the plane;
+  - failed joint, closed: compression across the plane, s_n n(x)n, and friction along it,
+    tau' (n(x)m + m(x)n), m = v / tau, tau' = min(tau, -s_n tan(phi_j));
+  and, failed, only `IN_PLANE_RETENTION` (0.05) of the rock's stress in the plane (s minus its traction
+  part). That is a choice: the elements a plane cuts form a zig-zag band that is not aligned with it, and a
+  slip across such a band strains its elements in the plane too. Keeping all of the rock's in-plane stress
+  there (ubiquitous-joint plasticity) locks the slip: smoke UCS cylinder, joint at 30 deg to the axis,
+  8.1 MPa against Jaeger's 3.5 (45 deg: 10.8 against 4.7). Keeping none leaves the failed band without
+  stiffness in three strain modes: in a smoke linear cut with vertical joints 20 mm apart the bands distorted
+  and eroded (cut volume 2.8 cm3 against 0.02). With 0.05: 3.5 and 5.3 MPa, 0.05 cm3. It is a numerical
+  residual, like the shear retention factor of smeared-crack models, not a measured property.
+  The stress is recomputed from the total strain each step, so a slipping joint is perfectly plastic in
+  shear on its plane with no dilatancy.
   `cohesion` (c_j, default 0) is femcut's own field, for verification; with it 0 the joint has only
   friction from the start (it still counts as intact until it first slips or opens).
 Crack bits (the element's `crack` byte): 4 the joint has failed (cohesion lost), 8 the joint is open now.
@@ -49,6 +52,11 @@ from ._validate import check_range
 
 JOINT_FAILED = 4
 JOINT_OPEN = 8
+# Share of the rock's in-plane stress a failed joint element keeps (see the module docstring): like the shear
+# retention factor of smeared-crack models, a small residual stiffness for the modes the joint releases
+# nothing into. 0 leaves those modes without stiffness (failed bands distorted and eroded in a smoke cut: cut
+# volume x100), 1 locks the slip of a non-aligned band (smoke UCS, joint at 30 deg: 8.1 MPa, Jaeger 3.5).
+IN_PLANE_RETENTION = 0.05
 
 
 @dataclasses.dataclass(frozen=True)
@@ -113,19 +121,29 @@ def joint_cap(e, s00, s11, s22, s01, s02, s12, jn, tan_phi, coh, crack):
     v0, v1, v2 = t0 - sn * n0, t1 - sn * n1, t2 - sn * n2
     tau = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
     cr = crack[e]
-    if sn > 0.0:                                   # tension across the plane: the joint opens, carries nothing
-        crack[e] = cr | JOINT_FAILED | JOINT_OPEN | 1
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    cr = cr & ~JOINT_OPEN
-    if (cr & JOINT_FAILED) == 0:
-        if tau <= coh - sn * tan_phi:              # intact joint below its Coulomb line: the rock's stress
-            crack[e] = cr
-            return s00, s11, s22, s01, s02, s12
-        cr = cr | JOINT_FAILED | 2                 # slips: the cohesion is gone for good
-    crack[e] = cr
-    # failed, closed: only the traction on the plane, sn n(x)n + tau' (n(x)m + m(x)n), tau' <= -sn tan(phi_j)
-    lim = -sn * tan_phi
-    f = 1.0 if tau <= lim else lim / tau
-    return (sn * n0 * n0 + 2.0 * f * n0 * v0, sn * n1 * n1 + 2.0 * f * n1 * v1, sn * n2 * n2 + 2.0 * f * n2 * v2,
-            sn * n0 * n1 + f * (n0 * v1 + v0 * n1), sn * n0 * n2 + f * (n0 * v2 + v0 * n2),
-            sn * n1 * n2 + f * (n1 * v2 + v1 * n2))
+    if sn > 0.0:                                   # tension across the plane: the joint opens
+        cr = cr | JOINT_FAILED | JOINT_OPEN | 1
+        crack[e] = cr
+        a = 0.0                                    # the traction on the plane: none
+        f = 0.0
+    else:
+        cr = cr & ~JOINT_OPEN
+        if (cr & JOINT_FAILED) == 0:
+            if tau <= coh - sn * tan_phi:          # intact joint below its Coulomb line: the rock's stress
+                crack[e] = cr
+                return s00, s11, s22, s01, s02, s12
+            cr = cr | JOINT_FAILED | 2             # slips: the cohesion is gone for good
+        crack[e] = cr
+        lim = -sn * tan_phi
+        a = 1.0                                    # compression across the plane ...
+        f = 1.0 if tau <= lim else lim / tau       # ... and friction along it
+    # traction part T = sn n(x)n + (n(x)v + v(x)n); the rest s - T is the rock's stress in the plane
+    r = IN_PLANE_RETENTION
+    tn00, tn11, tn22 = sn * n0 * n0 + 2.0 * n0 * v0, sn * n1 * n1 + 2.0 * n1 * v1, sn * n2 * n2 + 2.0 * n2 * v2
+    tn01, tn02, tn12 = sn * n0 * n1 + n0 * v1 + v0 * n1, sn * n0 * n2 + n0 * v2 + v0 * n2, sn * n1 * n2 + n1 * v2 + v1 * n2
+    sa, fa = a * sn, f
+    return (sa * n0 * n0 + 2.0 * fa * n0 * v0 + r * (s00 - tn00), sa * n1 * n1 + 2.0 * fa * n1 * v1 + r * (s11 - tn11),
+            sa * n2 * n2 + 2.0 * fa * n2 * v2 + r * (s22 - tn22),
+            sa * n0 * n1 + fa * (n0 * v1 + v0 * n1) + r * (s01 - tn01),
+            sa * n0 * n2 + fa * (n0 * v2 + v0 * n2) + r * (s02 - tn02),
+            sa * n1 * n2 + fa * (n1 * v2 + v1 * n2) + r * (s12 - tn12))
