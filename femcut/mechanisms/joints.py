@@ -107,7 +107,6 @@ class Joints:
         return math.tan(math.radians(self.friction_angle_deg)), float(self.cohesion)
 
 
-NO_JOINTS = np.zeros((0, 4))
 
 
 @njit(inline="always", cache=True)
