@@ -1,8 +1,9 @@
 """What each mechanism costs: one coarse indentation of layer b per mechanism, against the same run with every
 mechanism off, in the same process (the brief's goal: at most 1.2x).
 
-The cost is wall time per time step over the same travel (each run stops at the same depth, with the chip stop
-off where the solver has one, so that a mechanism that changes the physics does not change the work counted).
+Each run goes to the same depth with the chip stop off, so that a mechanism that changes the physics does not
+change the travel counted. Two ratios: the run's wall time (what the user pays, including a mechanism's own
+steps, e.g. the confining preload) and the wall time per time step (the kernels' overhead).
 The run with the mechanisms off is made before and after the others; their mean is the reference, and their
 spread says how steady the machine was. Run it alone on an idle machine.
 Writes benchmarks/results/mechanism_cost_<method>.json.
@@ -61,11 +62,14 @@ def main():
     out["runs"]["off_after"] = one_run(solver, material, pick, setup, ())
     ref = 0.5 * (out["runs"]["off_before"]["s_per_step"] + out["runs"]["off_after"]["s_per_step"])
     out["reference_spread"] = abs(out["runs"]["off_before"]["s_per_step"] / out["runs"]["off_after"]["s_per_step"] - 1)
-    out["ratio"] = {name: out["runs"][name]["s_per_step"] / ref for name in MECHANISMS}
-    print(f"\n{method} ({fidelity}, {depth_mm:g} mm): cost per step with the mechanism on / off "
+    ref_wall = 0.5 * (out["runs"]["off_before"]["wall_s"] + out["runs"]["off_after"]["wall_s"])
+    out["ratio_per_step"] = {name: out["runs"][name]["s_per_step"] / ref for name in MECHANISMS}
+    out["ratio_wall"] = {name: out["runs"][name]["wall_s"] / ref_wall for name in MECHANISMS}
+    print(f"\n{method} ({fidelity}, {depth_mm:g} mm): cost with the mechanism on / off "
           f"(reference spread {out['reference_spread']:.1%})")
-    for name, r in out["ratio"].items():
-        print(f"  {name:<12} {r:5.2f}x  {'ok' if r <= 1.2 else 'OVER the 1.2x goal'}")
+    for name in MECHANISMS:
+        r, w = out["ratio_per_step"][name], out["ratio_wall"][name]
+        print(f"  {name:<12} per step {r:5.2f}x  whole run {w:5.2f}x  {'ok' if max(r, w) <= 1.2 else 'OVER the 1.2x goal'}")
     (HERE / "results").mkdir(exist_ok=True)
     path = HERE / "results" / f"mechanism_cost_{method}.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
