@@ -2,7 +2,7 @@
 compare's metrics; prints the metrics, wall time and element count, writes them as JSON.
 
 The paper-fidelity cut uses the coarse calibration: the crack band carries the parameters to the
-0.5 mm mesh (DESIGN.md section 5).
+0.5 mm mesh (docs/physics.md).
 Run: .venv/bin/python benchmarks/fem_cut_run.py runs/fem_b_cut_coarse_v2/calibration.json \
         --resolution 0.5 --out runs/fem_b_cut_paper
 """

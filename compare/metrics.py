@@ -1,4 +1,4 @@
-"""From a pick's force-displacement history to the study's numbers (DESIGN.md section 2).
+"""From a pick's force-displacement history to the study's numbers (docs/physics.md, "Definitions").
 
 - cycles: a cutting cycle ends when the force drops below (1 - drop_fraction) x the cycle's running
   peak (a chip has separated); the next starts when the force climbs again out of the trough;

@@ -34,7 +34,7 @@ class Material:
 @dataclass(frozen=True)
 class Pick:
     tip_angle_deg: float = 80.0    # full cone angle; half-angle alpha = 40 deg
-    # Not given in the paper; 0.5 mm is a sharp new pick (documented default, DESIGN.md section 3).
+    # Not given in the paper; 0.5 mm is a sharp new pick (a documented default: docs/physics.md).
     tip_radius: float = 0.5e-3
     friction: float = 0.2          # pick-rock Coulomb friction (Table 5's mu as default)
 

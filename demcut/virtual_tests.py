@@ -19,7 +19,7 @@ from .packing import PackingSpec, get_packing
 from .mechanisms.confinement import Confinement
 
 # Specimen size in particle diameters per fidelity (smaller than the lab's, same shape; the usual
-# practice, DESIGN.md 4). UCS: prism width; BTS: disc diameter.
+# practice). UCS: prism width; BTS: disc diameter.
 SPECIMEN_DIAMETERS = {"smoke": (8, 10), "coarse": (12, 16), "paper": (16, 20)}
 
 

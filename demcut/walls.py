@@ -1,5 +1,5 @@
 """Rigid walls (numba): infinite planes (platens, supports) and the conical pick with a spherical
-tip (PHYSICS.md signed distance), optionally truncated by a worn flat (mechanisms/wear.py). Serial loop over particles: the wall reactions are sums, and the
+tip (docs/physics.md, "The pick"), optionally truncated by a worn flat (mechanisms/wear.py). Serial loop over particles: the wall reactions are sums, and the
 loop is cheap next to the bond kernel.
 
 Wall contact springs: kn_w = pi r^2 E_c / r (a sphere against a rigid wall is the half of a pair of

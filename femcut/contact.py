@@ -2,7 +2,7 @@
 
 Pick state vector (float64, see `pick_vector`): tip-sphere centre c (3), axis a from tip to shank (3),
 half-angle alpha, tip radius r_t, friction mu, velocity (3), and s_f, the axial position (from c) of a
-worn flat normal to the axis (-inf: no flat; mechanisms/wear.py). Geometry from PHYSICS.md: with w = x - c,
+worn flat normal to the axis (-inf: no flat; mechanisms/wear.py). Geometry from docs/physics.md ("The pick"): with w = x - c,
 s = w.a, rho = |w - s a|, the nearest pick point is on the sphere when s cos(alpha) + rho sin(alpha) < 0.
 """
 from __future__ import annotations

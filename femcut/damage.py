@@ -3,7 +3,7 @@
 All functions are numba `inline` helpers called from the element loop in `explicit.py`; they work on
 scalars and tiny local arrays, never allocate per call beyond those.
 
-Law (PHYSICS.md, with the choices stated):
+Law (the crack-band damage law of femcut/README.md, with the choices stated):
 - effective stress s = lambda tr(eps) I + 2 mu eps;
 - tensile equivalent strain: Rankine, <s_1>_+ / E (Mazars' positive-strain norm would start tensile damage in
   uniaxial compression at nu sqrt(2) eps, i.e. at about 0.6 UCS for these rocks, and tie UCS to ft);

@@ -6,7 +6,7 @@ range of the elements that died); (3) pick contact on the pre-selected candidate
 of its own; (4) node loop in parallel: the sum of the per-thread arrays and the contact force is the
 residual, then local damping, v_{n+1/2} = v_{n-1/2} + dt a_n, prescribed velocities,
 u_{n+1} = u_n + dt v_{n+1/2}. u is updated only after every force of step n has been computed from u_n
-(the update-order trap of DESIGN.md section 5). Two parallel launches per step.
+(the update-order trap: the old displacement is used before it is overwritten). Two parallel launches per step.
 
 Speed (see README, Speed): the kernels are compiled with fastmath={"contract"} only, which lets LLVM fuse
 a * b + c into one FMA (a round-off change, more accurate if anything; no reassociation, no NaN/Inf

@@ -1,4 +1,4 @@
-"""femcut verification against exact or classical solutions (DESIGN.md section 6).
+"""femcut verification against exact or classical solutions (docs/physics.md, "Exact solutions").
 
 Each test states its tolerance and why. They run in seconds on the small meshes used here.
 """
