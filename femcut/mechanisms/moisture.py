@@ -2,13 +2,14 @@
 
 femcut's strengths are the Material's `tensile_strength` and `cohesion`; both are multiplied by
 K_R^(exponent * saturation), K_R the layer's softening coefficient (saturated UCS / dry UCS; the lab's
-strengths are the dry ones). Stiffness, friction angle and fracture energies are not scaled, so the
-model's UCS and BTS scale by the same factor (the Drucker-Prager onset is linear in c, Rankine in ft).
+strengths are the dry ones), and the fracture energies by its square (_scaling.py), so the model's UCS and
+BTS scale by the same factor. Stiffness and friction angle are not scaled.
 """
 from __future__ import annotations
 
 import dataclasses
 
+from ._scaling import scaled_strength
 from ._validate import check_range
 
 
@@ -28,6 +29,4 @@ class Moisture:
         return float(self.softening_coefficient) ** (float(self.exponent) * float(self.saturation))
 
     def apply_material(self, material):
-        f = self.factor
-        return dataclasses.replace(material, tensile_strength=material.tensile_strength * f,
-                                   cohesion=material.cohesion * f)
+        return scaled_strength(material, self.factor)

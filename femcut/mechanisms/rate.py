@@ -2,14 +2,15 @@
 
 femcut's `tensile_strength` and `cohesion` are multiplied by 1 + sensitivity * log10(rate / reference_rate).
 The rate is the test condition (the row's loading_rate_mm_s in SI), never the simulated pick speed: the
-damage law itself stays rate-free, and the pick speed stays a numerical choice. Stiffness, friction angle
-and fracture energies are not scaled.
+damage law itself stays rate-free, and the pick speed stays a numerical choice. The fracture energies scale
+by the factor's square (_scaling.py); stiffness and friction angle are not scaled.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 
+from ._scaling import scaled_strength
 from ._validate import check_range
 
 
@@ -34,6 +35,4 @@ class Rate:
         return 1.0 + float(self.sensitivity) * math.log10(float(self.loading_rate) / float(self.reference_rate))
 
     def apply_material(self, material):
-        f = self.factor
-        return dataclasses.replace(material, tensile_strength=material.tensile_strength * f,
-                                   cohesion=material.cohesion * f)
+        return scaled_strength(material, self.factor)
