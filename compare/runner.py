@@ -153,8 +153,11 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
         Path(out_dir).mkdir(parents=True, exist_ok=True)
     printer = ProgressPrinter(f"calibrate {method} {layer} {fidelity}")
     t0 = time.monotonic()
+    cache = _cache_dir()
+    cache.mkdir(parents=True, exist_ok=True)
+    # finished trials are journalled beside the cache entry: an interrupted calibration resumes from them
     cal = solver.calibrate(**targets, resolution=setup["resolution_mm"] * units.MM, fidelity=fidelity,
-                           seed=seed, progress=printer, start=start)
+                           seed=seed, progress=printer, start=start, journal=str(cache / (name + ".trials")))
     printer.done()
     achieved = {"ucs_mpa": cal.achieved["ucs"] / units.MPA, "bts_mpa": cal.achieved["bts"] / units.MPA,
                 "e_gpa": cal.achieved["young"] / units.GPA}
@@ -176,8 +179,6 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     }
     if out_dir is not None:
         write_json(Path(out_dir) / "calibration.json", data)
-    cache = _cache_dir()
-    cache.mkdir(parents=True, exist_ok=True)
     write_json(cache / name, data)
     log(f"calibrated {method} to layer {layer} at {fidelity} fidelity in {data['wall_s']:.1f} s:")
     for k in target:

@@ -27,11 +27,12 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace, asdict
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .params import Material
+from .trials import Journal, journal_key
 from .virtual_tests import ucs_test, brazilian_test, SPECIMEN_DIAMETERS
 
 ITERATIONS = {"smoke": 2, "coarse": 6, "paper": 5}
@@ -92,17 +93,27 @@ def _start(density, young, ucs, bts):
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, max_iterations=None):
+              seed=0, progress=None, start=None, max_iterations=None, journal=None):
+    """`journal`: a file path where finished trials are kept, so that an interrupted calibration resumes
+    (trials.py); it is removed when the calibration finishes."""
     t0 = time.time()
     mat = start if start is not None else _start(density, young, ucs, bts)
     mat = replace(mat, density=density)
     n_it = max_iterations or ITERATIONS[fidelity]
+    trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
+                                          cohesion=cohesion, friction_angle_deg=friction_angle_deg,
+                                          resolution=resolution, fidelity=fidelity, seed=seed, start=start,
+                                          n_it=n_it))
     its = []
     best = None
     target_ratio = ucs / bts
     for it in range(n_it):
-        u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
-        b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
+        u, b = trials.recorded(it, mat) or (None, None)
+        if u is None:
+            u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
+            b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
+            trials.add(it, mat, {k: getattr(u, k) for k in ("strength", "young", "n_particles", "wall_s")},
+                       {k: getattr(b, k) for k in ("strength", "n_particles", "wall_s")})
         rec = {"iteration": it, "contact_modulus": mat.contact_modulus, "bond_modulus": mat.bond_modulus,
                "moment_contribution": mat.moment_contribution, "bond_range": mat.bond_range,
                "bond_tensile_strength": mat.bond_tensile_strength, "bond_cohesion": mat.bond_cohesion,
@@ -166,6 +177,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
                       bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta_new)
     err, mat_best, ach = best
+    trials.finish()
     notes = []
     r_best = ach["ucs"] / ach["bts"]
     if abs(r_best / target_ratio - 1) > TOLERANCE:

@@ -15,6 +15,7 @@ import math
 import time
 
 from .material import Material
+from .trials import Journal, journal_key
 from .virtual_tests import VirtualTestSetup, brazilian_test, ucs_test
 
 FIDELITY_TESTS = {
@@ -35,9 +36,15 @@ class Calibration:
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, tolerance=0.03, fracture_energy=None) -> Calibration:
+              seed=0, progress=None, start=None, tolerance=0.03, fracture_energy=None, journal=None) -> Calibration:
+    """`journal`: a file path where finished trials are kept, so that an interrupted calibration resumes
+    (trials.py); it is removed when the calibration finishes."""
     t0 = time.perf_counter()
     vt, max_iter = FIDELITY_TESTS[fidelity]
+    trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
+                                          cohesion=cohesion, friction_angle_deg=friction_angle_deg, vt=vt,
+                                          max_iter=max_iter, start=start, tolerance=tolerance,
+                                          fracture_energy=fracture_energy))
     mat = start or Material.from_lab(density=density, young=young, poisson=poisson, bts=bts, cohesion=cohesion,
                                      friction_angle_deg=friction_angle_deg)
     if fracture_energy is not None:  # G_f given: G_c keeps its ratio to it
@@ -47,8 +54,11 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     targets = {"ucs": float(ucs), "bts": float(bts), "young": float(young)}
     iterations, best, best_err = [], None, float("inf")
     for it in range(max_iter):
-        u = ucs_test(mat, vt)
-        b = brazilian_test(mat, vt)
+        u, b = trials.recorded(it, mat) or (None, None)
+        if u is None:
+            u, b = ucs_test(mat, vt), brazilian_test(mat, vt)
+            trials.add(it, mat, {"strength": u.strength, "young": u.young, "steps": u.steps},
+                       {"strength": b.strength, "steps": b.steps})
         got = {"ucs": u.strength, "bts": b.strength, "young": u.young}
         err = {k: got[k] / targets[k] - 1.0 for k in targets}
         iterations.append({"iteration": it, "param_young": mat.young, "param_tensile_strength": mat.tensile_strength,
@@ -74,6 +84,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                                   tensile_strength=mat.tensile_strength * (targets["bts"] / got["bts"]) ** (1 / slope),
                                   cohesion=mat.cohesion * targets["ucs"] / got["ucs"])
     mat, got = best
+    trials.finish()
     notes = (f"fidelity {fidelity}: UCS cylinder {vt.diameter * 1e3:.0f}x{vt.ucs_height * 1e3:.0f} mm at "
              f"{vt.ucs_element * 1e3:.1f} mm, Brazilian disc {vt.diameter * 1e3:.0f}x{vt.bts_thickness * 1e3:.0f} mm "
              f"at {vt.bts_element * 1e3:.1f} mm; worst relative error {best_err:.3f} after {len(iterations)} "

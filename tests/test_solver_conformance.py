@@ -79,5 +79,5 @@ def test_entry_points_take_the_contracts_keywords(solver):
         assert kw in params and params[kw].kind == inspect.Parameter.KEYWORD_ONLY, kw
     params = inspect.signature(solver.calibrate).parameters
     for kw in ("density", "young", "poisson", "ucs", "bts", "cohesion", "friction_angle_deg", "resolution",
-               "fidelity", "seed", "progress", "start"):
+               "fidelity", "seed", "progress", "start", "journal"):
         assert kw in params, kw
