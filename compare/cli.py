@@ -29,7 +29,9 @@ def _study_cmd(args):
     from .case import load_study
     from .lab_tests import reduction_report
     from .runner import write_json
+    from .provenance import provenance, utc_now
     from .study import format_reduction, format_table, paper_arithmetic, study_report
+    started = utc_now()
     study = load_study(args.study)
     rows = study_report(study)
     reduction = reduction_report(study)
@@ -40,7 +42,7 @@ def _study_cmd(args):
         for r in rows:
             r["lab_tests_reduction"] = reduction.get(r["layer"])
     if args.json:
-        write_json(args.json, rows, "--json")
+        write_json(args.json, {"layers": rows, "provenance": provenance(None, None, started)}, "--json")
         print(f"wrote {args.json}")
     return 0
 
@@ -109,6 +111,7 @@ def _lab_cmd(args):
 
 def _mechanisms_cmd(args):
     from .conditions import mechanism_table
+    from .provenance import provenance
     from .runner import METHODS, check_thread_setting, solver_module, write_json
     check_thread_setting()
     solvers = {}
@@ -129,7 +132,7 @@ def _mechanisms_cmd(args):
     print("Every mechanism is off unless named with --mechanism NAME[=THETA]; a condition given with --with "
           "is recorded either way.")
     if args.json:
-        write_json(args.json, rows, "--json")
+        write_json(args.json, {"mechanisms": rows, "provenance": provenance(None, None, None)}, "--json")
         print(f"wrote {args.json}")
     return 0
 

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from .classify import classify
+from .provenance import provenance, utc_now
 from .runner import write_json, run_test
 from .stats import describe
 
@@ -25,6 +26,7 @@ def _rel(sim, ref):
 
 def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", "linear_cut"), fidelity="smoke",
                     out_dir="out", seed=0, log=print, overwrite=False):
+    started = utc_now()
     lay = study.layer(layer)
     out_dir = Path(out_dir)
     measured = describe([s.fmax_kn for s in study.specimens_of(layer)])
@@ -81,6 +83,7 @@ def reconcile_layer(study, layer, methods=("dem", "fem"), tests=("indentation", 
             test: {k: _rel(a[test].get(k), b[test].get(k)) for k in ("fmax_kn", "fmean_kn", "volume_cm3", "se_kwh_m3")}
             for test in tests if test in a and test in b}
     out_dir.mkdir(parents=True, exist_ok=True)
+    report["provenance"] = provenance(None, None, started)
     write_json(out_dir / "reconcile.json", report)
     if report["interrupted"]:
         log(f"rockcut compare: stopped: {report['partial']} ({out_dir}/reconcile.json is marked partial)")

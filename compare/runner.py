@@ -475,7 +475,12 @@ def run_warnings(summary, cfg):
                    f"{cal.get('bts_mpa', math.nan):.2f} against {cal.get('targets', {}).get('bts_mpa', math.nan):.2f} MPa)")
     energy = (summary.get("info") or {}).get("energy") or {}
     err = energy.get("relative_error")
-    if err is not None and math.isfinite(err) and abs(err) > ENERGY_TOLERANCE and not summary["elastic"]:
+    if err is None and summary["elastic"] and energy.get("work_pick"):
+        # femcut accounts every term but the damage dissipation, which is nil in an elastic run
+        work = energy["work_pick"] + energy.get("work_supports", 0.0)
+        held = sum(energy.get(k, 0.0) for k in ("kinetic", "stored", "penalty", "damping", "friction"))
+        err = (work - held) / work if work > 0 else None
+    if err is not None and math.isfinite(err) and abs(err) > ENERGY_TOLERANCE:
         out.append(f"the energy balance is off by {err:+.1%} (more than {ENERGY_TOLERANCE:.0%}): the run is not "
                    "trustworthy at this resolution or time step")
     if (summary.get("info") or {}).get("step_limit_reached"):

@@ -18,7 +18,9 @@ def test_study_writes_json(tmp_path):
     out = tmp_path / "out.json"
     r = rockcut("study", str(STUDY), "--json", str(out))
     assert r.returncode == 0, r.stderr
-    rows = json.loads(out.read_text())
+    data = json.loads(out.read_text())
+    rows = data["layers"]
+    assert data["provenance"]["rockcut_version"] and data["provenance"]["command_line"]
     assert [row["layer"] for row in rows] == ["bU", "b", "bD", "a", "aD"]
     for row in rows:
         for key in ("layer", "ucs_mpa", "bts_mpa", "fmax_kn", "fmax_ci95_kn", "class", "class_strict"):

@@ -317,3 +317,19 @@ def test_lab_tests_bad_row_is_named(tmp_path):
     from compare.lab_tests import reduction_report
     with pytest.raises(CaseError, match=r"lab_tests.csv: field 'line 2.confining_stress_mpa' = None: missing"):
         reduction_report(load_study(folder))
+
+
+def test_energy_balance_off_by_more_than_2_percent_is_printed(study, fake, tmp_path, monkeypatch, capsys):
+    """demcut reports its relative error; for femcut's elastic runs compare forms the balance itself (work =
+    stored + kinetic + penalty + damping + friction when nothing breaks)."""
+    original = fake.run_indentation
+
+    def leaky(*args, **kwargs):
+        res = original(*args, **kwargs)
+        res.info = {"energy": {"work_pick": 1.0, "work_supports": 0.0, "stored": 0.9, "kinetic": 0.02,
+                               "penalty": 0.0, "damping": 0.03, "friction": 0.0}}
+        return res
+    monkeypatch.setattr(fake, "run_indentation", leaky)
+    summary = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "el", elastic=True, **QUIET)
+    assert any("energy balance is off by +5.0%" in w for w in summary["warnings"])
+    assert "warning: the energy balance is off by +5.0%" in capsys.readouterr().err
