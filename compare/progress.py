@@ -11,8 +11,11 @@ class ProgressPrinter:
     On a terminal it rewrites one line; otherwise (logs, CI) it prints a line every `every_s` seconds.
     """
 
-    def __init__(self, label, stream=None, every_s=5.0, upper_bound=False):
+    def __init__(self, label, stream=None, every_s=5.0, upper_bound=False, lab=False):
         self.label = label
+        # a virtual lab test reports (step, total or 0, axial strain, axial stress in Pa, elapsed): it runs until
+        # its peak has passed, so it has no step total to estimate from
+        self.lab = lab
         # a test that stops at its first chip ends at an unknown step: its time left is at most the estimate
         self.upper_bound = upper_bound
         self.stream = stream or sys.stderr
@@ -27,6 +30,12 @@ class ProgressPrinter:
         if now - self._last < self.every_s and step < total_steps:
             return
         self._last = now
+        if self.lab:
+            line = (f"{self.label}: step {step}  strain {displacement:8.2e}  sigma1 {force / 1e6:7.2f} MPa  "
+                    f"{elapsed_s:7.1f} s elapsed (runs until the peak has passed)")
+            self.stream.write(("\r" + line + "\033[K") if self.tty else line + "\n")
+            self.stream.flush()
+            return
         frac = step / total_steps if total_steps else 0.0
         left = elapsed_s * (1.0 - frac) / frac if frac > 0 else float("nan")
         line = (f"{self.label}: step {step}/{total_steps} ({frac:5.1%})  travel {displacement * 1e3:6.2f} mm  "

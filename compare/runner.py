@@ -522,7 +522,7 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
                                                    key, False, overwrite, log)
     if finished is not None:
         return finished
-    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}")
+    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}", lab=True)
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
                               resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)
     printer.done()

@@ -225,7 +225,7 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     else:
         r = ucs_test(mat, vt, confining_stress=s3, joints=joints)
     if progress:
-        progress(r.steps, r.steps, 0.0, r.strength, 0.0)
+        progress(r.steps, r.steps, float(r.strain[-1]) if len(r.strain) else 0.0, r.strength, 0.0)
     info = {"kind": kind, "fidelity": fidelity, "resolution_m": float(resolution), "steps": r.steps,
             "n_elements": r.n_elements, "seed": int(seed), "mechanisms": [type(m).__name__ for m in mech_.key(mech)],
             "ignored_mechanisms": ignored, "joint_elements": r.joint_elements,
