@@ -134,8 +134,7 @@ def connect(scheduler=None, workers=None):
     if not (isinstance(n, int) and 1 <= n <= 256):
         raise RockcutError(f"--workers {n!r}: expected an integer in [1, 256]")
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           worker_kwargs={"env": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}},
-                           silence_logs=40)
+                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, silence_logs=40)
     return Client(cluster, timeout=CONNECT_TIMEOUT_S)
 
 
@@ -222,7 +221,7 @@ def _run_jobs(client, todo, studies, progress, label):
     futures = {}
     for key, job in todo.items():
         cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
-        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False, key=f"{label}-{key}")] = key
+        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False)] = key
     bar = _bar(progress, label, len(futures))
     try:
         for fut in as_completed(list(futures)):

@@ -50,3 +50,15 @@ def test_unreachable_scheduler_is_one_line():
     from compare.errors import RockcutError
     with pytest.raises(RockcutError, match=r"--scheduler tcp://127.0.0.1:9: cannot connect within 10 s"):
         batch.connect("tcp://127.0.0.1:9")
+
+
+def test_the_default_local_cluster_starts(monkeypatch):
+    """connect() without an address starts a local cluster of process workers, numba held to one thread each."""
+    client = batch.connect(workers=1)
+    try:
+        env = client.run(lambda: __import__("os").environ.get("NUMBA_NUM_THREADS"))
+        assert list(env.values()) == ["1"]
+    finally:
+        cluster = client.cluster
+        client.close()
+        cluster.close()
