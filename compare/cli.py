@@ -151,6 +151,13 @@ def _compare_cmd(args):
     return _interrupted_status() if report.get("interrupted") else 0
 
 
+def _diagnose_cmd(args):
+    from .diagnose import diagnose
+    diagnose(args.study, args.measured, args.method, args.fidelity, args.out, scheduler=args.scheduler,
+             workers=args.workers, alpha=args.alpha, seed=args.seed, repeats=args.repeats)
+    return 0
+
+
 def _seed(text):
     try:
         value = int(text)
@@ -273,6 +280,27 @@ def build_parser():
     k.add_argument("--methods", default="dem,fem", help="comma-separated methods (default dem,fem)")
     k.add_argument("--tests", default="indentation,linear_cut", help="comma-separated tests (default both)")
     k.set_defaults(func=_compare_cmd)
+
+    dg = sub.add_parser("diagnose", help="from measured data to the cause of the misfit, the extended model and "
+                                         "its out-of-sample gain",
+                        description="Predict every measured row with the calibrated base model, screen every "
+                                    "candidate column of the measured file for the residual's cause, extend the "
+                                    "model with the mechanism that reads it, fit its parameter and measure the "
+                                    "gain out of sample; writes DIR/diagnosis.json and DIR/diagnosis.html "
+                                    "(docs/diagnosis.md).")
+    dg.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
+    dg.add_argument("measured", metavar="MEASURED.csv", help="measured rows (the layout of indentation.csv); "
+                                                             "unknown columns are kept as candidate covariates")
+    dg.add_argument("--method", required=True, choices=("dem", "fem"))
+    dg.add_argument("--fidelity", default="smoke", choices=("smoke", "coarse", "paper"))
+    dg.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    dg.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (default: a local cluster)")
+    dg.add_argument("--workers", type=int, default=None, metavar="N", help="local cluster workers (default: cores)")
+    dg.add_argument("--alpha", type=float, default=0.05, help="significance level of the screen (default 0.05)")
+    dg.add_argument("--seed", type=_seed, default=0, help="first seed of the runs and of the permutations")
+    dg.add_argument("--repeats", type=int, default=None, metavar="K",
+                    help="seeds per baseline run (default 3 for dem, 1 for fem)")
+    dg.set_defaults(func=_diagnose_cmd)
     return p
 
 

@@ -124,10 +124,28 @@ def force_factor(mechanisms):
         if isinstance(m, Confinement):
             f *= 1.0 + 0.03 * m.confining_stress / 1e6
         elif isinstance(m, Joints):
-            f *= 1.0 - 0.5 * np.exp(-20e-3 / m.spacing)
+            f *= joint_factor(m)
         elif isinstance(m, Wear):
             f *= np.sqrt((m.tip_radius + m.flat_diameter) / 0.5e-3)
     return f
+
+
+# Added for the diagnosis tests (compare/diagnose*.py): the joints' theta, and an opt-in monotone form.
+# JOINTS["form"] = "legacy" (the default) keeps 1 - w exp(-20 mm / spacing), which at the default friction angle
+# of 30 deg is exactly the stand-in's original joint factor. Note that it is not monotone in the joint density:
+# a sparse set (spacing -> infinity) gives 0.5, a dense one more, and intact rock 1. JOINTS["form"] = "decay"
+# gives 1 - w exp(-spacing / 50 mm): denser joints lower the force, and a very sparse set tends to intact rock.
+# In both forms the weakening w = 0.5 (1 + (30 deg - phi) / 60 deg) grows as the joint friction angle phi falls
+# (0.75 at 0 deg, 0.5 at 30 deg, 0.25 at 60 deg). A test that sets "decay" must use its own run cache: the
+# form is not in a run's input hash.
+JOINTS = {"form": "legacy"}
+
+
+def joint_factor(m):
+    w = 0.5 * (1.0 + (30.0 - m.friction_angle_deg) / 60.0)
+    if JOINTS["form"] == "decay":
+        return 1.0 - w * np.exp(-m.spacing / 50e-3)
+    return 1.0 - w * np.exp(-20e-3 / m.spacing)
 
 
 @dataclass

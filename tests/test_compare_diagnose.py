@@ -1,0 +1,132 @@
+"""rockcut diagnose: hidden effects are found, named and fitted; a dataset with none gives no cause.
+
+Synthetic measured datasets are made with the project's own solver (here the stand-in, tests/fake_solver.py;
+`make_dataset` runs any method), each with one mechanism switched on at a known theta, a bias per layer (the base
+model's calibration error), random distractor columns (a numeric and a categorical column the project has never
+seen, and a known condition varying at random with no effect) and lognormal noise with a CV of 12 %.
+"""
+import csv
+import html
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from compare import batch, runner
+from compare.diagnose import diagnose
+
+import fake_solver
+from conftest import STUDY
+
+CV = 0.12
+SIGMA = math.sqrt(math.log(1 + CV ** 2))
+HEADER = ["layer", "specimen", "test", "specimen_mm", "tip_angle_deg", "edge_distance_mm", "attack_angle_deg",
+          "water_state", "confining_stress_mpa", "joint_spacing_mm", "tip_radius_mm", "loading_rate_mm_s",
+          "humidity_pct", "operator", "fmax_kn"]
+LEVELS = {"confinement": ("confining_stress_mpa", [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]),
+          "moisture": ("water_state", ["dry", "humid", "seepage", "saturated"]),
+          "joints": ("joint_spacing_mm", [None, 20.0, 30.0, 50.0, 80.0, 150.0]),
+          "wear": ("tip_radius_mm", [0.5, 1.0, 1.5, 2.0]),
+          "rate": ("loading_rate_mm_s", [0.01, 0.1, 1.0, 10.0, 100.0, 1000.0]),
+          None: (None, [None])}
+TRUE_THETA = {"confinement": None, "moisture": 0.75, "joints": 15.0, "wear": 1.0, "rate": 0.1}
+BIAS = {"b": 1.15, "bD": 0.85, "a": 1.0}
+
+
+def make_dataset(path, mechanism, theta, *, layers=("b", "bD"), rows_per_layer=12, seed=1, client=None,
+                 method="dem", fidelity="smoke"):
+    """Write a measured CSV whose forces the solver makes with `mechanism` on at `theta` (None: no effect)."""
+    rng = np.random.default_rng(seed)
+    column, levels = LEVELS[mechanism]
+    rows = []
+    for lay in layers:
+        for k in range(rows_per_layer):
+            row = {"layer": lay, "specimen": f"{lay}-{k + 1}", "test": "indentation", "specimen_mm": 60.0,
+                   "tip_angle_deg": 80.0, "edge_distance_mm": 9.0, "attack_angle_deg": 0.0, "water_state": "dry",
+                   "confining_stress_mpa": None, "joint_spacing_mm": None, "tip_radius_mm": None,
+                   "loading_rate_mm_s": None,
+                   "humidity_pct": round(float(rng.uniform(30, 90)), 1),            # never seen: numeric
+                   "operator": str(rng.choice(["ann", "bo", "cy"]))}                  # never seen: categorical
+            # a known condition varying at random, with no effect in the data
+            if mechanism in ("wear", "rate"):
+                row["confining_stress_mpa"] = float(rng.choice([0.0, 1.0, 2.0]))
+            else:
+                row["tip_radius_mm"] = float(rng.choice([0.5, 0.8]))
+            if column is not None:
+                row[column] = levels[k % len(levels)]
+            rows.append(row)
+    jobs = []
+    for row in rows:
+        cond = {} if column is None or row[column] is None else {column: row[column]}
+        mech = {} if not cond else {mechanism: theta}
+        jobs.append(batch.Job.make("run", STUDY, row["layer"], method, "indentation", fidelity, conditions=cond,
+                                   mechanisms=mech))
+    results, _ = batch.run_batch(jobs, client=client, progress=False)
+    for row, res in zip(rows, results):
+        f = res["result"]["fmax_kn"] * BIAS[row["layer"]] * math.exp(rng.normal(0.0, SIGMA))
+        row["fmax_kn"] = round(f, 4)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(HEADER)
+        for row in rows:
+            w.writerow(["" if row[h] is None else row[h] for h in HEADER])
+    return path
+
+
+@pytest.fixture
+def fake(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "fake_solver", fake_solver)
+    monkeypatch.setitem(runner.METHODS, "dem", "fake_solver")
+    monkeypatch.setitem(fake_solver.JOINTS, "form", "decay")     # the monotone joint form (fake_solver.py)
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "truth-cache"))
+    fake_solver.INTERRUPT_AT["step"] = None
+    return fake_solver
+
+
+@pytest.fixture(scope="module")
+def client():
+    from distributed import Client
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    yield c
+    c.close()
+
+
+def run_diagnosis(tmp_path, monkeypatch, client, mechanism, seed=1, **kw):
+    data = make_dataset(tmp_path / "measured.csv", mechanism, TRUE_THETA.get(mechanism), seed=seed, client=client)
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))        # the truth's runs are not reused
+    return diagnose(STUDY, data, "dem", "smoke", tmp_path / "out", client=client, progress=False, repeats=1,
+                    seed=seed, log=lambda *a: None, **kw)
+
+
+@pytest.mark.parametrize("mechanism", ["confinement", "moisture", "joints", "wear", "rate"])
+def test_a_hidden_mechanism_is_named_fitted_and_gains(fake, tmp_path, monkeypatch, client, mechanism):
+    rep = run_diagnosis(tmp_path, monkeypatch, client, mechanism)
+    cause = rep["cause"]
+    column = LEVELS[mechanism][0]
+    assert cause is not None, rep["verdict"]
+    assert cause["covariate"] == column and cause["mechanism"] == mechanism, rep["verdict"]
+    truth = TRUE_THETA[mechanism]
+    if truth is not None:
+        lo, hi = cause["theta_ci95"]
+        assert lo <= truth <= hi, (cause["theta"], cause["theta_ci95"])
+    else:
+        lam = rep["extension"]["scale"]
+        assert lam["ci95"][0] <= 1.0 <= lam["ci95"][1]
+    assert rep["gain"] > 0 and rep["gain_p"] < 0.05, (rep["gain"], rep["gain_p"])
+    assert rep["runs"]["baseline"] == 2                                         # one per layer
+    saved = json.loads((tmp_path / "out" / "diagnosis.json").read_text())
+    assert saved["cause"]["mechanism"] == mechanism
+    page = (tmp_path / "out" / "diagnosis.html").read_text()
+    assert html.escape(rep["verdict"]) in page and page.count("data:image/png;base64,") >= 3
+
+
+def test_a_null_dataset_gives_no_cause_and_the_detectable_effect(fake, tmp_path, monkeypatch, client):
+    rep = run_diagnosis(tmp_path, monkeypatch, client, None, seed=3)
+    assert rep["cause"] is None, rep["verdict"]
+    assert rep["verdict"].startswith("No cause")
+    d = rep["detectable_effect"]["by_column"]
+    assert "tip_radius_mm" in d and "humidity_pct" in d
+    assert d["tip_radius_mm"]["slope"] > 0
+    assert rep["runs"]["baseline"] == 2
