@@ -125,6 +125,7 @@ def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, 
         "per_layer": misfit["per_layer"], "misfit_test": misfit["test"],
         "residual_sigma_log": scr["sigma"],
         "cause": cause, "cause_note": why,
+        "grids_simulated": {name: g.n_runs for name, g in sim.grids.items()},
         "screen": [_public(e) for e in scr["entries"]],
         "screen_method": {"test": "within-layer OLS (t for a feature, F for a categorical column's contrasts)",
                           "multiplicity": "Westfall-Young single-step minP over all screened columns, residuals "
@@ -223,29 +224,51 @@ def detectable(columns, layers, r, scr, alpha, seed):
         xc = Xc[:, 0]
         beta = detectable_slope(xc, scr["sigma"], len(r) - n_layers - 1, scr["critical_p"], POWER)
         rng_x = float(np.ptp(col.x))
-        entry = {"feature": col.feature, "mechanism": col.mechanism, "slope": beta,
-                 "pct_per_unit": math.expm1(beta) * 100, "pct_over_range": math.expm1(beta * rng_x) * 100,
+        sign = col.sign or 1                         # a mechanism's effect has its sign; another column's either
+        entry = {"feature": col.feature, "mechanism": col.mechanism, "slope": sign * beta,
+                 "pct_per_unit": math.expm1(sign * beta) * 100, "pct_over_range": math.expm1(sign * beta * rng_x) * 100,
                  "feature_range": [float(np.min(col.x)), float(np.max(col.x))]}
         if col.mechanism is not None and math.isfinite(beta):
-            entry["power_simulated"] = simulated_power(columns, layers, col, xc, beta * (col.sign or 1),
-                                                       scr["sigma"], alpha, seed)
+            sim = simulated_detectable(columns, layers, col, xc, beta, scr["sigma"], alpha, seed)
+            entry.update(sim)
         by[col.name] = entry
     return {"power": POWER, "alpha": alpha, "sigma_log": scr["sigma"], "by_column": by,
             "note": "slope: the smallest d log(force) / d feature detected with 80 % power by this screen "
-                    "(multiplicity included); pct_over_range: the same as a change of the force over the "
-                    "column's observed range"}
+                    "(multiplicity included), by noncentral t; pct_over_range: the same as a change of the force "
+                    "over the column's observed range; *_simulated: the same found by simulating the screen (it "
+                    "must also rank the column first), for the mechanism columns, with the mechanism's sign"}
 
 
-def simulated_power(columns, layers, col, xc, beta, sigma, alpha, seed, n_sim=100):
-    """Share of n_sim datasets (effect beta on col's feature, normal noise of the observed sigma, within layers)
-    in which the screen names col."""
-    rng = np.random.default_rng(seed + 11)
+def simulated_power(columns, layers, col, xc, beta, noise, alpha, seed):
+    """Share of the datasets (effect beta on col's feature plus the noise draws, within layers) in which the
+    screen names col."""
     hits = 0
-    for k in range(n_sim):
-        rr = beta * xc + rng.normal(0.0, sigma, xc.size)
+    for k, z in enumerate(noise):
+        rr = beta * xc + z
         scr = screen(columns, layers, rr, n_perm=199, seed=seed + k, alpha=alpha, conditional=False, details=False)
         hits += scr["significant"] and scr["top"] == col.name
-    return hits / n_sim
+    return hits / len(noise)
+
+
+def simulated_detectable(columns, layers, col, xc, beta0, sigma, alpha, seed, n_sim=100, steps=5):
+    """The smallest slope (of the mechanism's sign) at which the simulated screen names col in 80 % of the
+    datasets (normal noise of the observed sigma, the same draws at every slope), by bisection from the
+    noncentral-t value; and the simulated power at that value."""
+    rng = np.random.default_rng(seed + 11)
+    noise = rng.normal(0.0, sigma, (n_sim, xc.size))
+    sign = col.sign or 1
+    p0 = simulated_power(columns, layers, col, xc, sign * beta0, noise, alpha, seed)
+    lo, hi = (beta0, 2.0 * beta0) if p0 < POWER else (0.5 * beta0, beta0)
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        if simulated_power(columns, layers, col, xc, sign * mid, noise, alpha, seed) >= POWER:
+            hi = mid
+        else:
+            lo = mid
+    rng_x = float(np.ptp(col.x))
+    return {"power_simulated_at_slope": p0, "slope_simulated": sign * hi,
+            "pct_per_unit_simulated": math.expm1(sign * hi) * 100,
+            "pct_over_range_simulated": math.expm1(sign * hi * rng_x) * 100, "n_simulated": n_sim}
 
 
 def extend(sim, provider, columns, top, mech, specimens, layers, r, base):
@@ -288,7 +311,13 @@ def verdict(rep):
         why = rep["cause_note"]
         if not any(e["testable"] for e in rep["screen"]):
             why = "every candidate column is untestable (" + "; ".join(
-                sorted({e["reason"].split(":")[0] for e in untestable})) + "): the per-layer bias absorbs them"
+                sorted({e["reason"].split(":")[0] for e in untestable})) + "), so no effect could have been revealed"
+        else:
+            shown = [f"{k} {v.get('pct_over_range_simulated', v['pct_over_range']):.0f} %"
+                     for k, v in rep["detectable_effect"]["by_column"].items() if v["mechanism"]]
+            if shown:
+                why += ("; the smallest effects it could have revealed (80 % power, over each column's range): "
+                        + ", ".join(shown))
         return f"No cause: {why}; {miss}."
     if c["mechanism"] is None:
         return (f"{c['covariate']} explains the residual (p adjusted {c['p_adjusted']:.3g}) but names no mechanism "

@@ -59,6 +59,7 @@ class Column:
     missing: int                     # blank cells that count as not reported
     reason: str | None = None        # why it cannot be tested (None: testable)
     extra: dict = field(default_factory=dict)
+    memo: dict = field(default_factory=dict, repr=False, compare=False)   # per row set: (reason, design)
 
     @property
     def testable(self):

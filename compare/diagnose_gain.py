@@ -74,7 +74,7 @@ def gain_pvalue(columns, name, layers, r, folds, provider, alpha, observed, seed
     perms = permutations(layers, rows, n_gain, rng)
     gains = []
     for b, perm in enumerate(perms):
-        cp = dataclasses.replace(col, x=col.x[perm], raw=[col.raw[i] for i in perm])
+        cp = dataclasses.replace(col, x=col.x[perm], raw=[col.raw[i] for i in perm], memo={})
         cols = [cp if c is col else c for c in columns]
 
         def prov(c, cp=cp, perm=perm):

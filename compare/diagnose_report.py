@@ -15,7 +15,7 @@ from .diagnose_screen import within
 
 def _png(fig):
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=72)
     import matplotlib.pyplot as plt
     plt.close(fig)
     return "<img alt='plot' src='data:image/png;base64," + base64.b64encode(buf.getvalue()).decode() + "'>"
@@ -60,7 +60,7 @@ def _residual_plots(columns, layers, r):
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7, title="layer")
-    fig.tight_layout()
+    fig.subplots_adjust(hspace=0.55, wspace=0.35, left=0.08, right=0.98, top=0.95, bottom=0.08)
     return _png(fig)
 
 
@@ -83,7 +83,7 @@ def _measured_vs_predicted(rep):
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("predicted F-max (kN)")
         ax.set_ylabel("measured F-max (kN)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.13, top=0.92, wspace=0.25)
     return _png(fig)
 
 
@@ -103,7 +103,7 @@ def _effects(rep):
     ax.set_yticks(range(len(tested)), [e["covariate"] for e in tested], fontsize=8)
     ax.set_xlabel("standardised effect (effect / its standard error) with its 95 % interval; red: significant "
                   "after adjustment", fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.3, right=0.97, bottom=0.25 if len(tested) < 4 else 0.12, top=0.95)
     return _png(fig)
 
 
@@ -153,11 +153,14 @@ def write_html(path, rep, columns, layers, r):
     parts.append("<h2>The smallest effect the data could reveal (80 % power)</h2>")
     if d["by_column"]:
         parts.append("<table><tr><th>column</th><th>feature</th><th>slope</th><th>% per unit</th>"
-                     "<th>% over the observed range</th><th>simulated power</th></tr>")
+                     "<th>% over the observed range</th><th>by simulating the screen: slope</th>"
+                     "<th>% over the range</th></tr>")
         for k, v in d["by_column"].items():
             parts.append(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v['feature'])}</td><td>{_fmt(v['slope'])}</td>"
                          f"<td>{_fmt(v['pct_per_unit'], '.1f')}</td><td>{_fmt(v['pct_over_range'], '.1f')}</td>"
-                         f"<td>{_fmt(v.get('power_simulated'))}</td></tr>")
+                         f"<td>{_fmt(v.get('slope_simulated'))}</td>"
+                         f"<td>{_fmt(v.get('pct_over_range_simulated'), '.1f')}</td></tr>")
+        parts.append(f"<p>{html.escape(d['note'])}</p>")
         parts.append("</table>")
     else:
         parts.append(f"<p>{html.escape(d['note'])}</p>")

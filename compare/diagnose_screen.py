@@ -6,7 +6,7 @@ interval (statsmodels OLS) and a t or F test. Multiplicity over all columns scre
 minP (= maxT on a common scale for t and F tests) with the residuals permuted within layers after the layer bias
 is removed, never the raw data: the rows of a layer share a simulated prediction, so only their within-layer
 residuals are exchangeable. After the strongest column, the rest are screened again conditionally on it (its
-effect removed, the permutation over the remaining residuals). Columns correlated with another beyond
+effect removed; Freedman-Lane permutation of the remaining residuals). Columns correlated with another beyond
 CONFOUNDED (within layers) are reported as confounded with it.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize, special, stats
 
 from .diagnose_columns import untestable_reason
 
@@ -58,19 +58,16 @@ def _pvalues(Q, E, df):
     ssr = (proj ** 2).sum(axis=1)
     sse = np.maximum((E ** 2).sum(axis=1) - ssr, 1e-300)
     F = (ssr / q) / (sse / df)
-    return stats.f.sf(F, q, df)
+    return special.fdtrc(q, df, F)                 # the F distribution's survival function (a fast ufunc)
 
 
 def permutations(layers, rows, n, rng):
     """`n` within-layer permutations of `rows` (as index arrays into rows' positions)."""
     lay = layers[rows]
-    groups = [np.flatnonzero(lay == g) for g in np.unique(lay)]
-    out = np.empty((n, rows.size), dtype=int)
-    for b in range(n):
-        p = np.arange(rows.size)
-        for idx in groups:
-            p[idx] = idx[rng.permutation(idx.size)]
-        out[b] = p
+    out = np.tile(np.arange(rows.size), (n, 1))
+    for g in np.unique(lay):
+        idx = np.flatnonzero(lay == g)
+        out[:, idx] = idx[np.argsort(rng.random((n, idx.size)), axis=1)]
     return out
 
 
@@ -98,19 +95,25 @@ def screen(columns, layers, r, rows=None, n_perm=N_PERMUTATIONS, seed=0, alpha=0
     perms = permutations(layers, rows, n_perm, rng)
     E = e[perms]                                                    # (B, n)
     entries, bases = [], {}
+    rows_key = rows.tobytes()
     for col in columns:
-        reason = col.reason if rows.size == len(r) else untestable_reason(col, layers, rows)
+        if rows_key not in col.memo:             # the design depends on the column and the rows, not on r
+            reason = col.reason or (None if rows.size == len(r) else untestable_reason(col, layers, rows))
+            basis = None
+            if reason is None:
+                Q, Xc, names = design(col, layers, rows)
+                df = rows.size - n_layers - Q.shape[1]
+                if Q.shape[1] == 0 or df < 2:
+                    reason = f"too few rows for its {len(names)} contrast(s): untestable"
+                else:
+                    basis = (Q, df, Xc, names)
+            col.memo[rows_key] = (reason, basis)
+        reason, basis = col.memo[rows_key]
         entry = {"covariate": col.name, "kind": col.kind, "feature": col.feature, "mechanism": col.mechanism,
                  "testable": reason is None}
         if reason is None:
-            Q, Xc, names = design(col, layers, rows)
-            df = rows.size - n_layers - Q.shape[1]
-            if Q.shape[1] == 0 or df < 2:
-                reason = f"too few rows for its {len(names)} contrast(s): untestable"
-                entry["testable"] = False
-            else:
-                bases[col.name] = (Q, df, Xc, names)
-        if reason is not None:
+            bases[col.name] = basis
+        else:
             entry["reason"] = reason
         entries.append(entry)
     testable = [en for en in entries if en["testable"]]
@@ -151,8 +154,11 @@ def screen(columns, layers, r, rows=None, n_perm=N_PERMUTATIONS, seed=0, alpha=0
             en.update(effect_of(bases[en["covariate"]], e))
     if conditional and len(testable) > 1:
         Qt = bases[top["covariate"]][0]
+        # Freedman-Lane: permute the residuals of the model with the top column (within layers), then remove
+        # the top column's part again, as the fit with both columns does
         e2 = e - Qt @ (Qt.T @ e)
-        E2 = E - (E @ Qt) @ Qt.T
+        E2 = e2[perms]
+        E2 = E2 - (E2 @ Qt) @ Qt.T
         rest = [en for en in testable if en is not top]
         P2, p2 = [], {}
         for en in rest:

@@ -102,7 +102,8 @@ def run_diagnosis(tmp_path, monkeypatch, client, mechanism, seed=1, **kw):
 
 @pytest.mark.parametrize("mechanism", ["confinement", "moisture", "joints", "wear", "rate"])
 def test_a_hidden_mechanism_is_named_fitted_and_gains(fake, tmp_path, monkeypatch, client, mechanism):
-    rep = run_diagnosis(tmp_path, monkeypatch, client, mechanism)
+    files = mechanism == "moisture"                       # the files are checked once (plots take seconds)
+    rep = run_diagnosis(tmp_path, monkeypatch, client, mechanism, write=files)
     cause = rep["cause"]
     column = LEVELS[mechanism][0]
     assert cause is not None, rep["verdict"]
@@ -116,6 +117,8 @@ def test_a_hidden_mechanism_is_named_fitted_and_gains(fake, tmp_path, monkeypatc
         assert lam["ci95"][0] <= 1.0 <= lam["ci95"][1]
     assert rep["gain"] > 0 and rep["gain_p"] < 0.05, (rep["gain"], rep["gain_p"])
     assert rep["runs"]["baseline"] == 2                                         # one per layer
+    if not files:
+        return
     saved = json.loads((tmp_path / "out" / "diagnosis.json").read_text())
     assert saved["cause"]["mechanism"] == mechanism
     page = (tmp_path / "out" / "diagnosis.html").read_text()
@@ -123,10 +126,60 @@ def test_a_hidden_mechanism_is_named_fitted_and_gains(fake, tmp_path, monkeypatc
 
 
 def test_a_null_dataset_gives_no_cause_and_the_detectable_effect(fake, tmp_path, monkeypatch, client):
-    rep = run_diagnosis(tmp_path, monkeypatch, client, None, seed=3)
+    rep = run_diagnosis(tmp_path, monkeypatch, client, None, seed=3, write=False)
     assert rep["cause"] is None, rep["verdict"]
     assert rep["verdict"].startswith("No cause")
     d = rep["detectable_effect"]["by_column"]
     assert "tip_radius_mm" in d and "humidity_pct" in d
-    assert d["tip_radius_mm"]["slope"] > 0
+    assert d["tip_radius_mm"]["slope"] > 0 and d["tip_radius_mm"]["slope_simulated"] >= 0.5 * d["tip_radius_mm"]["slope"]
     assert rep["runs"]["baseline"] == 2
+
+
+def test_the_reference_data_gives_untestable_columns_and_the_per_layer_misfit(fake, tmp_path, monkeypatch, client):
+    rep = diagnose(STUDY, STUDY / "indentation.csv", "dem", "smoke", tmp_path / "out", client=client, progress=False,
+                   repeats=1, log=lambda *a: None)
+    assert rep["cause"] is None and rep["layers"] == ["bU", "b", "bD", "a", "aD"]
+    by = {e["covariate"]: e for e in rep["screen"]}
+    for name in ("water_state", "joint_spacing_mm", "joint_spacing_level", "confining_stress_mpa", "specimen_mm"):
+        assert not by[name]["testable"] and by[name]["reason"].startswith("constant within layers: untestable"), name
+    for name in ("tip_radius_mm", "loading_rate_mm_s"):
+        assert by[name]["reason"].startswith("mostly missing")
+    assert "untestable" in rep["verdict"] and rep["verdict"].startswith("No cause")
+    assert rep["runs"]["baseline"] == 5 and rep["runs"]["extension"] == 0
+    assert rep["gain"] == 0.0 and rep["gain_p"] is None
+    assert rep["detectable_effect"]["by_column"] == {}
+    b = next(p for p in rep["per_layer"] if p["layer"] == "b")
+    assert b["n"] == 5 and b["measured_mean_kn"] == pytest.approx(1.468)
+    lo, hi = b["measured_ci95_kn"]
+    assert b["outside_ci"] == (not lo <= b["predicted_kn"] <= hi)
+
+
+def test_a_column_confounded_with_the_cause_is_reported_not_guessed(fake, tmp_path, monkeypatch, client):
+    data = make_dataset(tmp_path / "measured.csv", "confinement", None, client=client)
+    lines = data.read_text().splitlines()
+    head = lines[0].split(",")
+    k = head.index("confining_stress_mpa")
+    rng = np.random.default_rng(5)
+    out = [lines[0] + ",lateral_load_kn"]
+    for ln in lines[1:]:
+        s3 = float(ln.split(",")[k])
+        out.append(ln + f",{s3 * 1.8 + rng.normal(0, 0.3):.3f}")      # a load cell that reads the confinement
+    data.write_text("\n".join(out) + "\n")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))
+    rep = diagnose(STUDY, data, "dem", "smoke", tmp_path / "out", client=client, progress=False, repeats=1,
+                   log=lambda *a: None, write=False)
+    by = {e["covariate"]: e for e in rep["screen"]}
+    assert "lateral_load_kn" in by["confining_stress_mpa"]["confounded_with"]
+    assert "confining_stress_mpa" in by["lateral_load_kn"]["confounded_with"]
+    assert rep["cause"] is None and "confounded" in rep["verdict"]
+
+
+def test_a_significant_effect_of_the_wrong_sign_names_no_mechanism(fake, tmp_path, monkeypatch, client):
+    # the stand-in's original joint form (fake_solver.JOINTS "legacy") makes denser joints stronger than sparse
+    # ones: a significant effect, but not the physics of joints
+    monkeypatch.setitem(fake.JOINTS, "form", "legacy")
+    monkeypatch.setitem(LEVELS, "joints", ("joint_spacing_mm", [20.0, 30.0, 50.0, 80.0, 150.0, 300.0]))
+    rep = run_diagnosis(tmp_path, monkeypatch, client, "joints", write=False)
+    assert rep["cause"]["covariate"] == "joint_spacing_mm" and rep["cause"]["direction"] == "raises"
+    assert rep["cause"]["mechanism"] is None and "wrong sign" in rep["cause"]["why"]
+    assert rep["extension"] is None and rep["runs"]["extension"] == 0
