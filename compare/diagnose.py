@@ -299,19 +299,23 @@ def extend(sim, provider, columns, top, mech, specimens, layers, r, base):
 def verdict(rep):
     """The verdict in one sentence."""
     c = rep["cause"]
-    worst = max(rep["per_layer"], key=lambda p: abs(p["log_bias"]))
-    off = math.expm1(-worst["log_bias"]) * 100
+    worst = max(rep["per_layer"], key=lambda p: abs(math.log(p["ratio"])))
+    off = (1.0 / worst["ratio"] - 1.0) * 100
+    t = rep["misfit_test"]
     miss = (f"the base model's largest miss is layer {worst['layer']}, predicted {abs(off):.0f} % too "
             f"{'high' if off > 0 else 'low'} ({worst['predicted_kn']:.2f} kN against a measured mean of "
             f"{worst['measured_mean_kn']:.2f} kN"
-            + (", outside the specimens' 95 % CI" if worst["outside_ci"] else ", inside the specimens' 95 % CI")
-            + ")")
+            + (", outside the specimens' 95 % CI)" if worst["outside_ci"] else ", inside the specimens' 95 % CI)"))
+    if t["p"] is not None:
+        larger = t["p"] < rep["alpha"]
+        miss += (f"; over the {len(rep['per_layer'])} layer(s) the misses are {'' if larger else 'not '}larger "
+                 f"than the specimens' scatter (F test, p {t['p']:.2g})")
     if c is None:
         untestable = [e for e in rep["screen"] if not e["testable"]]
         why = rep["cause_note"]
         if not any(e["testable"] for e in rep["screen"]):
             why = "every candidate column is untestable (" + "; ".join(
-                sorted({e["reason"].split(":")[0] for e in untestable})) + "), so no effect could have been revealed"
+                sorted({e["reason"].split(":")[0].split(" (")[0] for e in untestable})) + "), so no effect could have been revealed"
         else:
             shown = [f"{k} {v.get('pct_over_range_simulated', v['pct_over_range']):.0f} %"
                      for k, v in rep["detectable_effect"]["by_column"].items() if v["mechanism"]]

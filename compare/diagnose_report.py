@@ -87,6 +87,28 @@ def _measured_vs_predicted(rep):
     return _png(fig)
 
 
+def _per_layer(rep):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = rep["per_layer"]
+    fig, ax = plt.subplots(figsize=(1.1 * len(rows) + 2.5, 3.2))
+    for k, p in enumerate(rows):
+        lo, hi = p["measured_ci95_kn"]
+        if lo is not None and math.isfinite(lo):
+            ax.errorbar([k - 0.1], [p["measured_mean_kn"]], yerr=[[p["measured_mean_kn"] - lo],
+                                                                   [hi - p["measured_mean_kn"]]],
+                        fmt="o", color="C0", label="measured mean, 95 % CI" if k == 0 else None)
+        else:
+            ax.plot([k - 0.1], [p["measured_mean_kn"]], "o", color="C0")
+        ax.plot([k + 0.1], [p["predicted_kn"]], "s", color="C3", label="predicted (base model)" if k == 0 else None)
+    ax.set_xticks(range(len(rows)), [p["layer"] for p in rows])
+    ax.set_ylabel("F-max (kN)")
+    ax.legend(fontsize=8)
+    fig.subplots_adjust(left=0.15, right=0.97, bottom=0.12, top=0.95)
+    return _png(fig)
+
+
 def _effects(rep):
     import matplotlib
     matplotlib.use("Agg")
@@ -126,6 +148,7 @@ def write_html(path, rep, columns, layers, r):
                      f"<td>{_fmt(p['ratio'])}</td><td>{'yes' if p['outside_ci'] else 'no'}</td></tr>")
     t = rep["misfit_test"]
     parts.append(f"</table><p>{html.escape(t['question'])} F = {_fmt(t['F'])}, p = {_fmt(t['p'])}.</p>")
+    parts.append(_per_layer(rep))
     parts.append("<h2>The screen</h2><table><tr><th>column</th><th>kind</th><th>feature</th><th>mechanism</th>"
                  "<th>effect</th><th>95 % CI</th><th>p</th><th>p adjusted</th><th>notes</th></tr>")
     for e in rep["screen"]:

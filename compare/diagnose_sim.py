@@ -83,7 +83,11 @@ class Simulator:
         for e in entries:
             if e["result"] is None:
                 raise RockcutError(f"diagnose: the {role} run {e['job'].label} failed: {e['error'] or 'no result'}")
-            out.append(float(e["result"]["fmax_kn"]))
+            f = e["result"].get("fmax_kn")
+            if not (isinstance(f, (int, float)) and f > 0 and math.isfinite(f)):
+                raise RockcutError(f"diagnose: the {role} run {e['job'].label} gave F-max {f!r}: no log residual "
+                                   "can be formed (a run that never loads the pick?)")
+            out.append(float(f))
         return out
 
     # ----------------------------------------------------------------------------------------- baseline
