@@ -278,10 +278,11 @@ def extend(sim, provider, columns, top, mech, specimens, layers, r, base):
     loo = grid.loo_error()
     fit = fit_theta(D, thetas, r, layers, emulator_var=loo ** 2)
     checks = sim.check(grid, fit["theta"], specimens)
-    check_err = float(np.sqrt(np.mean([c["log_error"] ** 2 for c in checks]))) if checks else 0.0
-    emulator_var = max(loo, check_err) ** 2
-    if emulator_var > loo ** 2:
-        fit = fit_theta(D, thetas, r, layers, emulator_var=emulator_var)
+    check_err = float(np.sqrt(np.mean([c["log_error"] ** 2 for c in checks]))) if checks else None
+    # the emulator's error variance carried into theta's interval: measured by the runs at the fitted theta
+    # where there are any, else the (conservative, linear) leave-one-out error over the grid
+    emulator_var = (check_err if check_err is not None else loo) ** 2
+    fit = fit_theta(D, thetas, r, layers, emulator_var=emulator_var)
     t = fit["index"]
     res, bias = extended_residuals(D, t, r, layers)
     pred_base = np.array([base[g]["log_mean"] for g in layers])
@@ -293,7 +294,7 @@ def extend(sim, provider, columns, top, mech, specimens, layers, r, base):
             "theta_range": [th.low, th.high] if th else None, "theta_at_bound": fit.get("at_bound"),
             "scale": fit["scale"], "in_sample_error": float(np.sqrt(np.mean(res ** 2))),
             "layer_bias": bias, "grid": grid.record(), "emulator_loo_error": loo, "check_runs": checks,
-            "emulator_check_error": check_err, "D": D, "t": t, "pred_ext": pred_ext}
+            "emulator_check_error": check_err, "emulator_error_used": math.sqrt(emulator_var), "D": D, "t": t, "pred_ext": pred_ext}
 
 
 def verdict(rep):

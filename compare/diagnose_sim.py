@@ -8,7 +8,8 @@ emulator that carries them to every row.
   they are few, else levels spread over their range) x a theta grid fixed in advance per mechanism
   (THETA_GRID), at the first seed. The grid does not depend on which rows are in a fold, so the
   cross-validation and the gain's permutations reuse it without a run.
-- Emulator: log F interpolated piecewise-linearly in theta, then in the feature. The mechanism's effect on a row
+- Emulator: log F interpolated in theta, then in the feature: shape-preserving piecewise cubic (PCHIP) through
+  3 or more points, linear through 2. The mechanism's effect on a row
   is delta = log F(theta, feature) - log F(baseline, first seed): a common-random-numbers ratio that holds the
   seed's noise out of it. Rows where the mechanism is off (no joint spacing given: intact; no loading rate: the
   reference rate) keep delta = 0.
@@ -189,6 +190,22 @@ class Simulator:
         return out
 
 
+def interp(x, nodes, values):
+    """Shape-preserving piecewise-cubic (PCHIP) interpolation through 3 or more nodes, linear through 2, the
+    nodes' value for 1; clamped to the nodes' range."""
+    nodes = np.asarray(nodes, dtype=float)
+    values = np.asarray(values, dtype=float)
+    x = np.clip(np.asarray(x, dtype=float), nodes.min(), nodes.max())
+    tail = (1,) * (values.ndim - 1)
+    if nodes.size == 1:
+        return np.broadcast_to(values[0], x.shape + values.shape[1:]).copy()
+    if nodes.size == 2:
+        w = ((x - nodes[0]) / (nodes[1] - nodes[0])).reshape(x.shape + tail)
+        return values[0] + w * (values[1] - values[0])
+    from scipy.interpolate import PchipInterpolator
+    return PchipInterpolator(nodes, values, axis=0)(x)
+
+
 class Grid:
     def __init__(self, col, mechanism, per_layer, base_log):
         self.col, self.mechanism, self.per_layer, self.base_log = col, mechanism, per_layer, base_log
@@ -200,12 +217,8 @@ class Grid:
     def delta_at(self, layer, x, theta):
         g = self.per_layer[layer]
         th = np.array([t if t is not None else math.nan for t in g["thetas"]], dtype=float)
-        if th.size == 1:
-            at_nodes = g["log_f"][:, 0]
-        else:
-            at_nodes = np.array([np.interp(theta, th, row) for row in g["log_f"]])
-        v = at_nodes[0] if at_nodes.size == 1 else np.interp(x, g["nodes"], at_nodes)
-        return float(v - self.base_log[layer])
+        at_nodes = g["log_f"][:, 0] if th.size == 1 else np.array([interp(theta, th, row) for row in g["log_f"]])
+        return float(interp(x, g["nodes"], at_nodes) - self.base_log[layer])
 
     def matrix(self, layers, thetas):
         """delta for every row and each theta of `thetas`: (n rows, len(thetas)); 0 where the mechanism is off."""
@@ -216,19 +229,14 @@ class Grid:
             if th.size == 1:
                 at = np.repeat(g["log_f"][:, :1], len(thetas), axis=1)
             else:
-                at = np.vstack([np.interp(thetas, th, row) for row in g["log_f"]])   # (nodes, T)
-            for i in g["rows"]:
-                x = self.col.x[i]
-                if at.shape[0] == 1:
-                    D[i] = at[0]
-                else:
-                    D[i] = [np.interp(x, g["nodes"], at[:, t]) for t in range(len(thetas))]
-                D[i] -= self.base_log[lay]
+                at = np.vstack([interp(thetas, th, row) for row in g["log_f"]])      # (nodes, T)
+            rows = np.asarray(g["rows"])
+            D[rows] = interp(self.col.x[rows], g["nodes"], at) - self.base_log[lay]
         return D
 
     def loo_error(self):
-        """Interpolation error at interior grid points left out (levels and thetas): an emulator check that costs
-        no run."""
+        """Interpolation error at interior grid points left out (levels and thetas), linearly between their
+        neighbours: a conservative emulator check that costs no run."""
         errs = []
         for g in self.per_layer.values():
             V, xs = g["log_f"], g["nodes"]
