@@ -171,7 +171,7 @@ def _supported(method, solver):
 
 
 def _public(e):
-    keep = ("covariate", "kind", "feature", "mechanism", "testable", "reason", "effect", "effect_is", "ci95", "p",
+    keep = ("covariate", "kind", "feature", "mechanism", "testable", "reason", "effect", "effect_is", "ci95", "se", "p",
             "p_parametric", "p_adjusted", "confounded_with", "given", "p_conditional", "p_conditional_adjusted")
     return {k: e[k] for k in keep if k in e}
 

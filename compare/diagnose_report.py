@@ -118,13 +118,14 @@ def _effects(rep):
         return "<p>No column could be tested, so no effect size is shown.</p>"
     fig, ax = plt.subplots(figsize=(7, 0.5 * len(tested) + 1.2))
     for k, e in enumerate(tested):
-        se = e["ci95"][1] - e["effect"]
-        z = e["effect"] / (se / 1.96) if se > 0 else 0.0
-        ax.errorbar([z], [k], xerr=[[1.96], [1.96]], fmt="o", color="C3" if e["p_adjusted"] < rep["alpha"] else "C0")
+        se = e["se"]
+        z = e["effect"] / se if se > 0 else 0.0
+        half = (e["ci95"][1] - e["effect"]) / se if se > 0 else 0.0
+        ax.errorbar([z], [k], xerr=[[half], [half]], fmt="o", color="C3" if e["p_adjusted"] < rep["alpha"] else "C0")
     ax.axvline(0, color="k", lw=0.5)
     ax.set_yticks(range(len(tested)), [e["covariate"] for e in tested], fontsize=8)
-    ax.set_xlabel("standardised effect (effect / its standard error) with its 95 % interval; red: significant "
-                  "after adjustment", fontsize=8)
+    ax.set_xlabel("effect / its standard error, with the 95 % interval (red: significant after adjustment)",
+                  fontsize=8)
     fig.subplots_adjust(left=0.3, right=0.97, bottom=0.25 if len(tested) < 4 else 0.12, top=0.95)
     return _png(fig)
 
