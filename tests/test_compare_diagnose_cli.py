@@ -99,7 +99,7 @@ def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch):
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "ROCKCUT_CACHE": str(tmp_path / "truth-cache")}
     monkeypatch.setenv("ROCKCUT_CACHE", env["ROCKCUT_CACHE"])
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           worker_kwargs={"env": {"NUMBA_NUM_THREADS": "1"}})
+                           env={"NUMBA_NUM_THREADS": "1"})
     try:
         with Client(cluster) as c:
             data = make_dataset(tmp_path / "measured.csv", "moisture", 1.0, layers=("b",), rows_per_layer=24,
