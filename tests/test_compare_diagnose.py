@@ -36,8 +36,9 @@ BIAS = {"b": 1.15, "bD": 0.85, "a": 1.0}
 
 
 def make_dataset(path, mechanism, theta, *, layers=("b", "bD"), rows_per_layer=12, seed=1, client=None,
-                 method="dem", fidelity="smoke"):
-    """Write a measured CSV whose forces the solver makes with `mechanism` on at `theta` (None: no effect)."""
+                 method="dem", fidelity="smoke", known_distractor=True):
+    """Write a measured CSV whose forces the solver makes with `mechanism` on at `theta` (None: no effect).
+    `known_distractor`: also vary a known condition at random, with no effect (tip radius or confinement)."""
     rng = np.random.default_rng(seed)
     column, levels = LEVELS[mechanism]
     rows = []
@@ -50,7 +51,9 @@ def make_dataset(path, mechanism, theta, *, layers=("b", "bD"), rows_per_layer=1
                    "humidity_pct": round(float(rng.uniform(30, 90)), 1),            # never seen: numeric
                    "operator": str(rng.choice(["ann", "bo", "cy"]))}                  # never seen: categorical
             # a known condition varying at random, with no effect in the data
-            if mechanism in ("wear", "rate"):
+            if not known_distractor:
+                pass
+            elif mechanism in ("wear", "rate"):
                 row["confining_stress_mpa"] = float(rng.choice([0.0, 1.0, 2.0]))
             else:
                 row["tip_radius_mm"] = float(rng.choice([0.5, 0.8]))

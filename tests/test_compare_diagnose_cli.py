@@ -94,7 +94,8 @@ def test_an_unreachable_scheduler_is_one_line(fake, tmp_path, capsys):
 @pytest.mark.skipif(femcut is None or not hasattr(femcut, "MECHANISMS"), reason="femcut mechanisms not merged yet")
 def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch):
     """The whole command with femcut at smoke fidelity: 24 rows of layer b, moisture hidden at theta 1 (the
-    default), 12 % noise; the data are made by femcut itself through a local cluster of 2 workers."""
+    default), 12 % noise, the unknown distractor columns; the data are made by femcut itself through a local
+    cluster of 2 workers. The command's own local cluster (--workers 2) is compare.batch.connect's."""
     from distributed import Client, LocalCluster
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "ROCKCUT_CACHE": str(tmp_path / "truth-cache")}
     monkeypatch.setenv("ROCKCUT_CACHE", env["ROCKCUT_CACHE"])
@@ -103,9 +104,12 @@ def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch):
     try:
         with Client(cluster) as c:
             data = make_dataset(tmp_path / "measured.csv", "moisture", 1.0, layers=("b",), rows_per_layer=24,
-                                client=c, method="fem", fidelity="smoke")
+                                client=c, method="fem", fidelity="smoke", known_distractor=False)
     finally:
         cluster.close()
+    # the diagnosis runs nothing the truth ran (its own run cache) but reuses the truth's calibration
+    import shutil
+    shutil.copytree(tmp_path / "truth-cache" / "calibrations", tmp_path / "diag-cache" / "calibrations")
     env["ROCKCUT_CACHE"] = str(tmp_path / "diag-cache")
     r = subprocess.run([sys.executable, "-m", "compare.cli", "diagnose", str(STUDY), str(data), "--method", "fem",
                         "--fidelity", "smoke", "--out", str(tmp_path / "d"), "--workers", "2"],
