@@ -186,3 +186,29 @@ def test_a_significant_effect_of_the_wrong_sign_names_no_mechanism(fake, tmp_pat
     assert rep["cause"]["covariate"] == "joint_spacing_mm" and rep["cause"]["direction"] == "raises"
     assert rep["cause"]["mechanism"] is None and "wrong sign" in rep["cause"]["why"]
     assert rep["extension"] is None and rep["runs"]["extension"] == 0
+
+
+def test_a_failed_run_is_one_line_and_the_next_diagnosis_resumes_from_the_cache(fake, tmp_path, monkeypatch,
+                                                                                 client):
+    from compare.errors import RockcutError
+    data = make_dataset(tmp_path / "measured.csv", "rate", TRUE_THETA["rate"], client=client)
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))
+    original = fake.run_indentation
+
+    def flaky(material, pick, setup, *, mechanisms=(), **kw):
+        if any(getattr(m, "sensitivity", None) == 0.3 for m in mechanisms):
+            raise RuntimeError("solver blew up")
+        return original(material, pick, setup, mechanisms=mechanisms, **kw)
+    monkeypatch.setattr(fake, "run_indentation", flaky)
+    kw = dict(client=client, progress=False, repeats=1, log=lambda *a: None, write=False)
+    with pytest.raises(RockcutError, match=r"diagnose: the extension run .* failed: RuntimeError: solver blew up"):
+        diagnose(STUDY, data, "dem", "smoke", tmp_path / "out", **kw)
+    monkeypatch.setattr(fake, "run_indentation", original)
+    # the next command (its own cluster: a client that retried the same key would get the old error back from
+    # its scheduler, see the report) runs only what did not finish
+    from distributed import Client
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as fresh:
+        rep = diagnose(STUDY, data, "dem", "smoke", tmp_path / "out", **{**kw, "client": fresh})
+    # the baseline and the grid's other thetas finished the first time: only the failed runs are run again
+    assert rep["runs"]["baseline"] == 0 and rep["runs"]["extension_grid"] == 8
+    assert rep["cause"]["mechanism"] == "rate"
