@@ -157,7 +157,7 @@ def _compare_cmd(args):
 def _diagnose_cmd(args):
     from .diagnose import diagnose
     diagnose(args.study, args.measured, args.method, args.fidelity, args.out, scheduler=args.scheduler,
-             workers=args.workers, alpha=args.alpha, seed=args.seed, repeats=args.repeats)
+             workers=args.workers, alpha=args.alpha, seed=args.seed, repeats=args.repeats, overwrite=args.overwrite)
     return 0
 
 
@@ -301,6 +301,7 @@ def build_parser():
     dg.add_argument("--workers", type=int, default=None, metavar="N", help="local cluster workers (default: cores)")
     dg.add_argument("--alpha", type=float, default=0.05, help="significance level of the screen (default 0.05)")
     dg.add_argument("--seed", type=_seed, default=0, help="first seed of the runs and of the permutations")
+    dg.add_argument("--overwrite", action="store_true", help="replace another analysis held in DIR")
     dg.add_argument("--repeats", type=int, default=None, metavar="K",
                     help="seeds per baseline run (default 3 for dem, 1 for fem)")
     dg.set_defaults(func=_diagnose_cmd)

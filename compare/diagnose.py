@@ -12,6 +12,7 @@ Writes DIR/diagnosis.json and DIR/diagnosis.html (compare/diagnose_report.py). S
 """
 from __future__ import annotations
 
+import json
 import math
 import time
 from pathlib import Path
@@ -35,13 +36,39 @@ from .stats import describe
 POWER = 0.8
 
 
+def _check_out(out, key, overwrite):
+    """--out: a folder, and not one holding another analysis (another run, or a diagnosis of other inputs)."""
+    if out.exists() and not out.is_dir():
+        raise RockcutError(f"--out {out}: exists and is not a folder")
+    if overwrite or not out.is_dir():
+        return
+    for name in ("result.json", "lab.json", "reconcile.json", "report.json"):
+        if (out / name).is_file():
+            raise RockcutError(f"--out {out}: holds a {name}, not a diagnosis: choose another folder, or --overwrite")
+    try:
+        held = json.loads((out / "diagnosis.json").read_text())
+    except (OSError, ValueError):
+        return
+    if (held.get("provenance") or {}).get("input_hash") != key:
+        raise RockcutError(f"--out {out}: holds a diagnosis of other inputs ({held.get('measured')}, "
+                           f"{held.get('method')}): choose another folder, or --overwrite")
+
+
+def _write_partial(out, sim, key, started, phase):
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "diagnosis.json", {
+        "interrupted": True, "partial": f"interrupted during {phase}: no verdict; the runs that finished are "
+                                        "cached, and the same command resumes from them",
+        "runs": dict(sim.counts), "provenance": provenance(None, key, started)})
+
+
 def default_repeats(method):
     return 3 if method == "dem" else 1          # demcut is stochastic (its packing), femcut deterministic
 
 
 def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, workers=None, alpha=0.05, seed=0,
              repeats=None, client=None, progress=True, n_perm=N_PERMUTATIONS, n_gain=GAIN_PERMUTATIONS, log=print,
-             write=True):
+             write=True, overwrite=False):
     t0 = time.monotonic()
     started = utc_now()
     if not (isinstance(alpha, float) and 0.0 < alpha < 0.5):
@@ -53,6 +80,10 @@ def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, 
     study = load_study(study_dir)
     study.test_setup("indentation", fidelity)
     specimens = load_specimens(measured, study.layers, unknown_columns="keep")
+    key = input_hash(study=str(Path(study_dir).resolve()), measured=Path(measured).read_text(), method=method,
+                     fidelity=fidelity, alpha=alpha, seed=seed, repeats=repeats)
+    if write:
+        _check_out(Path(out_dir), key, overwrite)
     if len(specimens) < 4:
         raise RockcutError(f"{measured}: {len(specimens)} rows: a diagnosis needs at least 4")
     solver = solver_module(method)
@@ -66,6 +97,11 @@ def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, 
     sim = Simulator(study, method, fidelity, seed, repeats, scheduler, workers, client, progress)
     try:
         base = sim.baseline(layer_names)
+    except KeyboardInterrupt:
+        if write:
+            _write_partial(Path(out_dir), sim, key, started, "the baseline runs")
+        raise
+    try:
         pred = np.array([base[g]["log_mean"] for g in layers])
         r = y - pred
         misfit = layer_misfit(specimens, layers, layer_names, base, r)
@@ -108,14 +144,16 @@ def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, 
         else:
             cv = {"baseline_error": None, "extended_error": None, "gain": None, "folds": []}
             gain_p = None
+    except KeyboardInterrupt:
+        if write:
+            _write_partial(Path(out_dir), sim, key, started, "the extension's runs")
+        raise
     finally:
         sim.close()
     wall = time.monotonic() - t0
     runs = {"baseline": sim.counts["baseline"], "extension": sim.counts["extension"] + sim.counts["check"],
             "extension_grid": sim.counts["extension"], "extension_check": sim.counts["check"],
             "cached": sim.counts["cached"], "calibrations": sim.counts["calibrations"]}
-    key = input_hash(study=str(Path(study_dir).resolve()), measured=Path(measured).read_text(), method=method,
-                     fidelity=fidelity, alpha=alpha, seed=seed, repeats=repeats)
     report = {
         "verdict": None,
         "study": str(study.folder), "measured": str(measured), "method": method, "fidelity": fidelity,

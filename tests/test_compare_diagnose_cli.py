@@ -91,7 +91,6 @@ def test_an_unreachable_scheduler_is_one_line(fake, tmp_path, capsys):
     assert err.startswith("rockcut: error: --scheduler tcp://127.0.0.1:9: cannot connect within 10 s")
 
 
-@pytest.mark.skipif(femcut is None or not hasattr(femcut, "MECHANISMS"), reason="femcut mechanisms not merged yet")
 def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch):
     """The whole command with femcut at smoke fidelity: 24 rows of layer b, moisture hidden at theta 1 (the
     default), 12 % noise, the unknown distractor columns; the data are made by femcut itself through a local
