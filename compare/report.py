@@ -1,0 +1,338 @@
+"""`rockcut report`: the study report, per layer and per method, as one self-contained HTML page and a JSON
+file with every number on it.
+
+The runs (indentation and linear cut, per layer, method and seed) go through compare/batch.py in one batch:
+through Dask, cached by input hash in the caller's cache, so that an interrupted report resumes and a second
+report reuses the first's runs; a failed run is named on the page and does not stop the others. Per layer the
+page shows the calibration against Table 3, the indentation curves against Table 4, the linear cut (forces,
+volume and cracks against travel), 3D renders of the last VTK snapshot (compare/report_render.py), the
+velocity study where its runs are in the cache, the reconciliation table with the causes that the numbers
+support (compare/report_causes.py) and the class by Table 6's rule. docs/report.md describes each figure.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import shutil
+from pathlib import Path
+
+from . import figures
+from .batch import Job, cache_dir, cached, job_key, run_batch
+from .case import load_study
+from .classify import classify
+from .errors import RockcutError
+from .report_causes import SOLVER, reconcile_rows
+from .report_uncertainty import linear_cut as linear_cut_uncertainty
+from .report_uncertainty import over_seeds
+from .report_vtk import snapshots, write_pvd
+from .runner import CALIBRATION_TOLERANCE, METHODS, cached_calibration, write_json
+from .stats import describe
+
+TESTS = ("indentation", "linear_cut")
+VELOCITIES = (0.25, 0.5, 1.0, 2.0, 4.0)       # the velocity study's speeds, m/s (found in the cache, not run here)
+DEM_SNAPSHOTS = 4                              # demcut's default vtk_snapshots (its snapshot names carry the number only)
+
+
+def parse_layers(text, study):
+    """'all' or 'L1,L2,...' (checked against the study) -> list of layer names; None -> the default layer."""
+    if text is None:
+        return [study.default_layer]
+    if text.strip() == "all":
+        return list(study.layers)
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise RockcutError(f"--layers {text!r}: expected 'all' or comma-separated layer names")
+    for n in names:
+        study.layer(n)
+    return list(dict.fromkeys(names))
+
+
+def parse_seeds(text):
+    """'0-4' or '0,2,5' or '3' -> sorted list of seeds."""
+    if text is None:
+        return [0]
+    seeds = []
+    try:
+        for part in text.split(","):
+            part = part.strip()
+            if "-" in part:
+                lo, hi = (int(x) for x in part.split("-", 1))
+                if hi < lo:
+                    raise ValueError
+                seeds += range(lo, hi + 1)
+            else:
+                seeds.append(int(part))
+    except ValueError:
+        raise RockcutError(f"--seeds {text!r}: expected a range like 0-4 or a list like 0,2,5") from None
+    if not seeds or any(not 0 <= s < 2 ** 31 for s in seeds) or len(seeds) > 1000:
+        raise RockcutError(f"--seeds {text!r}: expected seeds in [0, 2^31), at most 1000 of them")
+    return sorted(set(seeds))
+
+
+def parse_methods(text):
+    methods = [m.strip() for m in (text or "dem,fem").split(",") if m.strip()]
+    for m in methods:
+        if m not in METHODS:
+            raise RockcutError(f"--methods {text!r}: expected a comma-separated list of {', '.join(METHODS)}")
+    return list(dict.fromkeys(methods))
+
+
+def report_jobs(study, layers, methods, fidelity, seeds):
+    return [Job.make("run", study.folder, layer, m, t, fidelity, seed=s)
+            for layer in layers for m in methods for t in TESTS for s in seeds]
+
+
+def local_client(workers=None):
+    """A local Dask cluster, one worker per core (or `workers`), one thread each, numba held to one thread."""
+    import os
+
+    from distributed import Client, LocalCluster
+    n = workers or os.cpu_count() or 1
+    if not (isinstance(n, int) and 1 <= n <= 256):
+        raise RockcutError(f"--workers {n!r}: expected an integer in [1, 256]")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, silence_logs=50)
+    return Client(cluster, timeout=10)
+
+
+def _velocity_runs(study, layer, methods, fidelity):
+    """{method: [(v, fmean kN, V cm3, cached result)]} of linear cuts at the study's speeds found in the cache."""
+    out = {}
+    for m in methods:
+        pts = []
+        for v in VELOCITIES:
+            job = Job.make("run", study.folder, layer, m, "linear_cut", fidelity, velocity=v)
+            try:
+                r = cached(job_key(job, study))
+            except RockcutError:
+                r = None
+            if r is not None:
+                pts.append((v, r.get("fmean_kn"), r.get("volume_cm3"), r))
+        if len(pts) >= 2:
+            out[m] = pts
+    return out
+
+
+def _history(key):
+    path = cache_dir() / key / "history.csv"
+    try:
+        return figures.read_history(path.read_text())
+    except OSError:
+        return {}
+
+
+def _collect_vtk(entry, study, out, fidelity):
+    """Copy a run's snapshots (kept in the cache by the batch) beside the report with a .pvd; [(t, part, path)]."""
+    job, key, res = entry["job"], entry["key"], entry["result"]
+    setup = study.test_setup(job.test, fidelity)
+    total = setup.get("travel_mm") if job.test == "linear_cut" else setup.get("max_depth_mm")
+    if job.method == "fem" and res is not None:
+        total = res.get("travel_mm", total) if job.test == "linear_cut" else total
+    src = snapshots(cache_dir() / key, total, DEM_SNAPSHOTS)
+    if not src:
+        return []
+    folder = out / "vtk" / job.layer / f"{job.method}_{job.test}_s{job.seed}"
+    folder.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for t, part, path in src:
+        dest = folder / path.name
+        shutil.copyfile(path, dest)
+        entries.append((t, part, dest))
+    write_pvd(folder / f"{job.method}_{job.test}.pvd", entries)
+    return entries
+
+
+def _per_method(study, layer, method, fidelity, seeds, by, out, render):
+    """The numbers of one method on one layer (seed mean where there are several), and its figures' data."""
+    lay = study.layer(layer)
+    lc_setup = study.test_setup("linear_cut", fidelity)
+    got = {"failed": [], "histories": {}, "vtk": {}, "renders": {}}
+    per_test = {}
+    for test in TESTS:
+        entries = [by[(layer, method, test, s)] for s in seeds]
+        for e in entries:
+            if e["result"] is None:
+                got["failed"].append({"run": e["job"].label, "error": e["error"] or "not run (interrupted)"})
+        ok = [e for e in entries if e["result"] is not None]
+        if not ok:
+            continue
+        first = ok[0]
+        got["histories"][test] = _history(first["key"])
+        if len(ok) == 1:
+            per_test[test] = dict(first["result"])
+        else:
+            merged = dict(first["result"])
+            spread = {}
+            for k, v in first["result"].items():
+                if isinstance(v, (int, float)) and not isinstance(v, bool):
+                    mean, half, n = over_seeds([e["result"].get(k) for e in ok])
+                    merged[k], spread[k] = mean, half
+            merged["seeds"] = [e["job"].seed for e in ok]
+            merged["seed_ci95_half"] = spread
+            per_test[test] = merged
+        entries_vtk = _collect_vtk(first, study, out, fidelity)
+        got["vtk"][test] = [str(p.relative_to(out)) for _, _, p in entries_vtk]
+        if entries_vtk:
+            got["vtk"][f"{test}_pvd"] = str((out / "vtk" / layer / f"{method}_{test}_s{first['job'].seed}" /
+                                             f"{method}_{test}.pvd").relative_to(out))
+    cal = None
+    for test in TESTS:
+        if test in per_test:
+            cal = dict(per_test[test].get("calibration") or {})
+            break
+    full = cached_calibration(study, layer, method, fidelity, seeds[0])
+    if full is not None and cal is not None:
+        cal.update({k: full[0].get(k) for k in ("ucs_bts_ratio", "notes", "rel_error", "tolerance")})
+    got["calibration"] = cal
+    got["indentation"] = per_test.get("indentation")
+    got["linear_cut"] = per_test.get("linear_cut")
+    h = got["histories"].get("linear_cut") or {}
+    if got["linear_cut"] is not None:
+        lc = got["linear_cut"]
+        unc = linear_cut_uncertainty(lc, h, lc_setup["steady_from_mm"], lc_setup["drop_fraction"])
+        if lc.get("seed_ci95_half"):
+            unc = {k: lc["seed_ci95_half"].get(k) if lc["seed_ci95_half"].get(k) is not None else v
+                   for k, v in unc.items()}
+            got["linear_cut_unc_kind"] = f"Student-t 95 % over {len(lc['seeds'])} seeds"
+        else:
+            got["linear_cut_unc_kind"] = "within one run (steady-stage block means, V slope); seed scatter not in it"
+        got["linear_cut_unc"] = unc
+        chips = h.get("chip_volume_cm3")
+        got["linear_cut_chips_cm3"] = float(chips[-1]) if chips is not None and len(chips) else lc.get("chip_volume_cm3")
+    ind = got["indentation"] or {}
+    se = (got["linear_cut"] or {}).get("se_kwh_m3")
+    if ind.get("fmax_kn") is None or (cal or {}).get("ucs_mpa") is None:
+        c = {"class": None, "class_strict": None, "levels": {}, "disagree": False,
+             "reason": "no class: Table 6's rule needs the method's UCS and indentation F-max"}
+    else:
+        c = classify(cal["ucs_mpa"], ind["fmax_kn"], se if se is not None and math.isfinite(se) else None)
+    got["class"] = {**c, "basis": "virtual UCS and indentation F-max (Table 6's rule); strict adds the cut's SE",
+                    "published": lay.properties.get("published_class")}
+    return got
+
+
+def _layer(study, layer, methods, fidelity, seeds, by, out, render):
+    lay = study.layer(layer)
+    specimens = [s.fmax_kn for s in study.specimens_of(layer)]
+    meas = describe(specimens)
+    ind_setup, lc_setup = study.test_setup("indentation", fidelity), study.test_setup("linear_cut", fidelity)
+    pick, rh = study.setups["pick"], study.setups["roadheader"]
+    ref = lay.paper_simulation
+    data = {"layer": layer, "fidelity": fidelity, "seeds": list(seeds),
+            "lab": {k: lay.properties.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "cohesion_mpa",
+                                                      "friction_angle_deg", "density_g_cm3", "poisson")},
+            "specimens_kn": specimens,
+            "measured": {"mean": meas.mean, "ci95": list(meas.ci95), "n": meas.n, "std": meas.std, "cv": meas.cv},
+            "paper": ref, "field": lay.field_rate,
+            "published": {"class": lay.properties.get("published_class"),
+                          "se_kwh_m3": lay.properties.get("published_se_kwh_m3"),
+                          "icr_m3_h": lay.properties.get("published_icr_m3_h")},
+            "tolerance": CALIBRATION_TOLERANCE, "resolution_mm": lc_setup["resolution_mm"],
+            "tip_radius_mm": pick["tip_radius_mm"], "tip_angle_deg": pick["tip_angle_deg"],
+            "depth_of_cut_mm": lc_setup["depth_of_cut_mm"], "steady_from_mm": lc_setup["steady_from_mm"],
+            "travel_mm": lc_setup["travel_mm"], "reference_travel_mm": (ref or {}).get("travel_mm", lc_setup["travel_mm"]),
+            "indentation_depth_mm": ind_setup["max_depth_mm"], "edge_distance_mm": ind_setup["edge_distance_mm"],
+            "joint_spacing_mm": lay.densest_joint_spacing_mm if lay.joint_sets else None,
+            "joint_level": lay.properties.get("joint_spacing_level"),
+            "energy_transfer_ratio": rh["energy_transfer_ratio"], "cutting_power_kw": rh["cutting_power_kw"],
+            "methods": {}}
+    for m in methods:
+        data["methods"][m] = _per_method(study, layer, m, fidelity, seeds, by, out, render)
+    data["reconciliation"] = reconcile_rows(data)
+    data["velocity"] = {m: [(v, f, vol) for v, f, vol, _ in pts]
+                        for m, pts in _velocity_runs(study, layer, methods, fidelity).items()}
+    return data
+
+
+def figures_for(ld, render=True, out=None):
+    """{name: PNG bytes} of one layer, and the fits they drew (into ld['figures'])."""
+    ms = ld["methods"]
+    pngs = {}
+    ind = {m: ms[m]["histories"].get("indentation") for m in ms}
+    if any(ind.values()):
+        pngs["indentation"] = figures.indentation(
+            ind, ld["specimens_kn"], ld["measured"]["mean"], ld["measured"]["ci95"],
+            {m: (ms[m].get("indentation") or {}).get("fmax_kn") for m in ms})
+    lc = {m: ms[m]["histories"].get("linear_cut") for m in ms}
+    fits = {}
+    if any(lc.values()):
+        pngs["cut_forces"] = figures.cut_forces(lc)
+        pngs["cut_volume"], fits = figures.cut_volume(lc, ld["steady_from_mm"])
+        pngs["cut_cracks"] = figures.crack_counts(lc)
+    if any(ind.values()):
+        pngs["indentation_cracks"] = figures.crack_counts(ind, "indentation depth (mm)")
+    if ld.get("velocity"):
+        pngs["velocity"] = figures.velocity(ld["velocity"])
+    ld["volume_fits"] = fits
+    return pngs
+
+
+def render_layer(ld, out, render=True):
+    """3D renders per method (linear cut, else indentation): {method: {damage, fragments, error, run}}."""
+    from .report_render import render_run
+    from .report_vtk import read_pvd
+    res = {}
+    for m, g in ld["methods"].items():
+        test = "linear_cut" if g["vtk"].get("linear_cut_pvd") else "indentation" if g["vtk"].get("indentation_pvd") else None
+        if not render:
+            res[m] = {"error": "rendering switched off (--no-render)", "damage": None, "fragments": None}
+            continue
+        if test is None:
+            res[m] = {"error": "no VTK snapshots reached the report (the batch returned none for this run)",
+                      "damage": None, "fragments": None}
+            continue
+        entries = read_pvd(out / g["vtk"][f"{test}_pvd"])
+        r = render_run(m, entries, out / "renders", f"{ld['layer']}_{m}_{test}")
+        r["test"] = test
+        res[m] = r
+    return res
+
+
+def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "fem"), out="report", seeds=(0,),
+                 scheduler=None, workers=None, client=None, progress=True, render=True, log=print):
+    """Run (or take from the cache) every run of the report, then write out/report.json and out/report.html."""
+    from .report_html import write_html
+    from .report_summary import study_rows, summary_paragraph
+    study = load_study(study_folder)
+    layers = list(layers or [study.default_layer])
+    for name in layers:
+        study.layer(name)
+    study.test_setup("linear_cut", fidelity)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = report_jobs(study, layers, methods, fidelity, list(seeds))
+    own = client is None and scheduler is None
+    if own and any(cached(job_key(j, study)) is None for j in jobs):
+        client = local_client(workers)
+    try:
+        entries, stats = run_batch(jobs, scheduler=scheduler, workers=workers, client=client, progress=progress,
+                                   label=f"report {study.folder.name}")
+    finally:
+        if own and client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    by = {(e["job"].layer, e["job"].method, e["job"].test, e["job"].seed): e for e in entries}
+    report = {"study": study.name, "folder": str(study.folder), "fidelity": fidelity, "methods": list(methods),
+              "seeds": list(seeds), "layers": {}, "batch": stats,
+              "failed": [{"run": e["job"].label, "key": e["key"], "error": e["error"] or "not run (interrupted)"}
+                         for e in entries if e["result"] is None]}
+    pngs = {}
+    for name in layers:
+        ld = _layer(study, name, methods, fidelity, list(seeds), by, out, render)
+        pngs[name] = figures_for(ld)
+        ld["renders"] = render_layer(ld, out, render)
+        for g in ld["methods"].values():
+            g.pop("histories", None)
+        report["layers"][name] = ld
+    report["table"] = study_rows(report)
+    report["summary"] = summary_paragraph(report)
+    write_json(out / "report.json", report)
+    write_html(out / "report.html", report, pngs)
+    log(f"rockcut report: {len(layers)} layer(s), {len(methods)} method(s), {fidelity}: {stats['runs']} run(s) made, "
+        f"{stats['cached']} from the cache, {len(report['failed'])} failed, {stats['wall_s']:.0f} s -> "
+        f"{out}/report.html, {out}/report.json")
+    for f in report["failed"]:
+        log(f"  failed: {f['run']}: {f['error']}")
+    return report
