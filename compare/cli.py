@@ -7,6 +7,9 @@
                 [--velocity M_S] [--seed N] [--elastic] [--resume]
     rockcut lab STUDY --layer L --method {dem,fem} --test {ucs,bts,triaxial} --fidelity F --out DIR
     rockcut mechanisms [--json FILE]
+    rockcut report STUDY [--layers all|L,...] [--fidelity F] [--methods dem,fem] [--seeds 0-4] [--out DIR]
+                [--scheduler ADDRESS] [--workers N] [--no-render]
+run and compare also take --layers all|L,... and --seeds 0-4 (one batch through Dask, one summary table);
 run, calibrate and lab also take [--with COLUMN=VALUE]... [--mechanism NAME[=THETA]]...
 
 Errors reach the user as one line and a non-zero exit status, never a traceback.
@@ -86,10 +89,36 @@ def _calibrate_cmd(args):
     return 0
 
 
+def _batch_args(args, study):
+    """(layers, seeds) of a --layers / --seeds batch, or None for a single run with --layer."""
+    from .report import parse_layers, parse_seeds
+    if args.layers is None and args.seeds is None:
+        if args.layer is None:
+            raise RockcutError("give --layer L (one run) or --layers all|L,... (a batch)")
+        return None
+    if args.layer is not None and args.layers is not None:
+        raise RockcutError("give --layer or --layers, not both")
+    layers = parse_layers(args.layers, study) if args.layers is not None else [study.layer(args.layer).name]
+    seeds = parse_seeds(args.seeds) if args.seeds is not None else [args.seed]
+    return layers, seeds
+
+
 def _run_cmd(args):
     from .case import load_study
     from .runner import run_test
     study = load_study(args.study)
+    batch = _batch_args(args, study)
+    if batch is not None:
+        from .report_batches import run_and_summarize
+        from .runner import check_run_args, solver_module
+        if args.with_ or args.mechanism or args.elastic or args.resume:
+            raise RockcutError("--layers/--seeds batches take no --with, --mechanism, --elastic or --resume (yet)")
+        check_run_args(args.method, args.test, args.velocity, args.seed)
+        solver_module(args.method)
+        study.test_setup(args.test, args.fidelity)
+        rows, stats = run_and_summarize(study, batch[0], [args.method], [args.test], args.fidelity, batch[1], args.out,
+                                        args.scheduler, args.workers, args.velocity, label="run")
+        return 1 if stats["failed"] else (_interrupted_status() if stats["interrupted"] else 0)
     conditions, mechanisms = _conditions_and_mechanisms(args, study)
     summary = run_test(study, args.layer, args.method, args.test, args.fidelity, args.out, args.velocity, args.seed,
                        args.elastic, args.resume, conditions=conditions, mechanisms=mechanisms,
@@ -139,16 +168,49 @@ def _compare_cmd(args):
     from .reconcile import reconcile_layer
     from .runner import check_run_args, solver_module
     study = load_study(args.study)
-    study.layer(args.layer)
+    batch = _batch_args(args, study)
     methods = tuple(dict.fromkeys(args.methods.split(",")))
     tests = tuple(dict.fromkeys(args.tests.split(",")))
     for m in methods:
         for t in tests:
             check_run_args(m, t, None, args.seed)
         solver_module(m)
+    if batch is not None:
+        from .report_batches import run_and_summarize
+        study.test_setup("linear_cut", args.fidelity)
+        rows, stats = run_and_summarize(study, batch[0], list(methods), list(tests), args.fidelity, batch[1], args.out,
+                                        args.scheduler, args.workers, label="compare")
+        return 1 if stats["failed"] else (_interrupted_status() if stats["interrupted"] else 0)
+    study.layer(args.layer)
     report = reconcile_layer(study, args.layer, methods, tests, args.fidelity, args.out, args.seed,
                              overwrite=args.overwrite)
     return _interrupted_status() if report.get("interrupted") else 0
+
+
+def _report_cmd(args):
+    from .case import load_study
+    from .report import build_report, parse_layers, parse_methods, parse_seeds
+    from .runner import solver_module
+    study = load_study(args.study)
+    layers = parse_layers(args.layers, study)
+    methods = parse_methods(args.methods)
+    seeds = parse_seeds(args.seeds)
+    study.test_setup("linear_cut", args.fidelity)
+    for m in methods:
+        solver_module(m)
+    report = build_report(study.folder, layers, args.fidelity, methods, args.out, seeds, args.scheduler, args.workers,
+                          render=not args.no_render)
+    return 0 if not report["batch"].get("interrupted") else _interrupted_status()
+
+
+def _workers(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid worker count {text!r}: expected an integer in [1, 256]") from None
+    if not 1 <= value <= 256:
+        raise argparse.ArgumentTypeError(f"invalid worker count {value}: expected an integer in [1, 256]")
+    return value
 
 
 def _seed(text):
@@ -207,9 +269,20 @@ def build_parser():
     i.add_argument("dir", metavar="DIR", help="a new (or empty) folder")
     i.set_defaults(func=_init_cmd)
 
-    def solver_args(q, method=True):
+    def batch_args(q):
+        q.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (default: a local cluster, "
+                                                              "one worker per core)")
+        q.add_argument("--workers", type=_workers, metavar="N", help="workers of the local cluster (default: one per core)")
+
+    def solver_args(q, method=True, batch=False):
         q.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
-        q.add_argument("--layer", required=True, metavar="L", help="layer name, e.g. b")
+        q.add_argument("--layer", required=not batch, metavar="L", help="layer name, e.g. b")
+        if batch:
+            q.add_argument("--layers", metavar="all|L,...", help="a batch over these layers (through Dask, with one "
+                                                                 "summary table; instead of --layer)")
+            q.add_argument("--seeds", metavar="0-4", help="a batch over these seeds (a range 0-4 or a list 0,2,5): "
+                                                          "mean and 95 %% CI over them")
+            batch_args(q)
         if method:
             q.add_argument("--method", required=True, choices=("dem", "fem"),
                            help="dem: bonded particles; fem: damage + erosion")
@@ -237,8 +310,10 @@ def build_parser():
     r = sub.add_parser("run", help="run a calibrated indentation or linear cutting test",
                        description="Run the indentation or linear cutting test with the chosen solver (calibrating "
                                    "first if no calibration is cached); writes DIR/result.json, DIR/history.csv and "
-                                   "VTK files. Ctrl-C leaves a usable partial result; --resume continues it.")
-    solver_args(r)
+                                   "VTK files. Ctrl-C leaves a usable partial result; --resume continues it. With "
+                                   "--layers or --seeds: a batch through Dask, runs cached by input hash, each run's "
+                                   "files under DIR/<layer>/, and one summary table.")
+    solver_args(r, batch=True)
     r.add_argument("--test", required=True, choices=("indentation", "linear_cut"))
     r.add_argument("--velocity", type=_velocity, default=None, metavar="M_S",
                    help="pick speed in m/s (default: the study's set-up)")
@@ -269,10 +344,27 @@ def build_parser():
                        description="Run the indentation and linear cutting tests with both methods on one layer and "
                                    "report each against the measured data (Table 3, Table 4, the paper's simulated cut, "
                                    "the field rate) and against the other method; writes DIR/reconcile.json.")
-    solver_args(k, method=False)
+    solver_args(k, method=False, batch=True)
     k.add_argument("--methods", default="dem,fem", help="comma-separated methods (default dem,fem)")
     k.add_argument("--tests", default="indentation,linear_cut", help="comma-separated tests (default both)")
     k.set_defaults(func=_compare_cmd)
+
+    rep = sub.add_parser("report", help="the study report: one self-contained HTML page and report.json",
+                         description="Run (through Dask, cached by input hash; an interrupted report resumes) both "
+                                     "tests with each method on each layer, and write DIR/report.html (self-contained: "
+                                     "figures and 3D renders embedded) and DIR/report.json (every number on the page), "
+                                     "with each run's VTK snapshots as a ParaView time series under DIR/vtk/.")
+    rep.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
+    rep.add_argument("--layers", metavar="all|L,...", help="layers (default: the study's default layer)")
+    rep.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"),
+                     help="resolution level (default coarse)")
+    rep.add_argument("--methods", default="dem,fem", help="comma-separated methods (default dem,fem)")
+    rep.add_argument("--seeds", metavar="0-4", help="seeds (default 0): numbers are the mean, uncertainty the 95 %% CI "
+                                                    "over them")
+    rep.add_argument("--out", default="report", metavar="DIR", help="output folder (default ./report)")
+    rep.add_argument("--no-render", action="store_true", help="leave out the 3D renders")
+    batch_args(rep)
+    rep.set_defaults(func=_report_cmd)
     return p
 
 
