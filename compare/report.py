@@ -90,7 +90,7 @@ def local_client(workers=None):
     n = workers or os.cpu_count() or 1
     if not (isinstance(n, int) and 1 <= n <= 256):
         raise RockcutError(f"--workers {n!r}: expected an integer in [1, 256]")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, silence_logs=50)
     return Client(cluster, timeout=10)
 

@@ -208,3 +208,9 @@ def test_run_and_compare_batches_print_one_summary(fake, tmp_path, monkeypatch, 
     assert rc == 0 and "indentation: mean [95 % CI over seeds]" in text and "lab F-max" in text
     assert main(["run", "cases/chuanyandong", "--method", "dem", "--test", "linear_cut", "--out", str(tmp_path)]) == 1
     assert "give --layer" in capsys.readouterr().err
+    rc = main(["report", "cases/chuanyandong", "--fidelity", "smoke", "--methods", "dem", "--out", str(tmp_path / "p"),
+               "--no-render"])
+    assert rc == 0 and (tmp_path / "p" / "report.html").is_file()
+    assert "rendering switched off" in (tmp_path / "p" / "report.html").read_text()
+    assert main(["report", "cases/chuanyandong", "--layers", "zz", "--out", str(tmp_path / "q")]) == 1
+    assert "zz" in capsys.readouterr().err
