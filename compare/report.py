@@ -323,8 +323,8 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
         ld = _layer(study, name, methods, fidelity, list(seeds), by, out, render)
         pngs[name] = figures_for(ld)
         ld["renders"] = render_layer(ld, out, render)
-        for g in ld["methods"].values():
-            g.pop("histories", None)
+        for g in ld["methods"].values():          # the curves as drawn, so that report.json holds every number
+            g["history"] = {t: {k: v.tolist() for k, v in h.items()} for t, h in g.pop("histories", {}).items()}
         report["layers"][name] = ld
     report["table"] = study_rows(report)
     report["summary"] = summary_paragraph(report)
