@@ -132,8 +132,8 @@ def _volume_causes(m, ld, value, ref, lc):
             out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3, {chips:.3f} cm3 of it in chips that "
                        f"broke out beside and ahead of the pick")
         elif k > 2.0 and res >= depth / 2.0:
-            out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3: its {res:g} mm {body} leave the rock "
-                       f"whole, so a cut {depth / res:.1f} {body} deep takes more than the groove")
+            out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3: its {res:g} mm {body} come away "
+                       f"whole, so a cut {depth / res:.1f} {body} deep removes more than the groove")
         elif k > 2.0:
             out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3: more than the cone ploughs, so rock "
                        f"broke away beside the groove" + ("" if _ok(chips) else " (the run reports no chip volume)"))
@@ -160,6 +160,15 @@ def _se_causes(m, ld, sim, ref_lc, name="the reference"):
 
 def _ratio(a, b):
     return a / b if _ok(a) and _ok(b) and b != 0 else None
+
+
+def _side_causes(m, lc):
+    fs, fc = lc.get("fside_mean_kn"), lc.get("fmean_kn")
+    if not (_ok(fs) and _ok(fc)) or fc == 0:
+        return []
+    why = " (the grains' random packing is not symmetric about the cut line)" if m == "dem" else ""
+    return [f"{SOLVER[m]}'s mean side force is {fs / fc:+.0%} of its mean cutting force, where a cut symmetric "
+            f"about its line has none on average{why}"]
 
 
 def _force_causes(m, ld):
@@ -217,7 +226,13 @@ def reconcile_rows(ld):
                     u = u * scale[m] if _ok(u) else u
                 vals[m], uncs[m] = v, u
             r = ref.get(key)
-            if key == "fmax_kn" and ref.get("fmax_min_kn") is not None:
+            if key == "fside_mean_kn" and _ok(ref.get("fmean_kn")) and _ok(r):
+                # a mean side force near zero: a relative difference means nothing, the scale is the cutting force
+                allow = POINT_TOLERANCE * abs(ref["fmean_kn"])
+                beyond = lambda v, u, r=r, allow=allow: (None if not _ok(v) else
+                                                        abs(v - r) > max(allow, u if _ok(u) else 0.0))
+                scat = f"{POINT_TOLERANCE:.0%} of the paper's mean Fc ({allow:.3g} kN), or the run's 95 % uncertainty"
+            elif key == "fmax_kn" and ref.get("fmax_min_kn") is not None:
                 lo_, hi_ = ref["fmax_min_kn"], ref["fmax_max_kn"]
                 beyond = lambda v, u, lo_=lo_, hi_=hi_: _beyond_interval(v, u, lo_, hi_)
                 scat = f"the paper's cycle peaks {lo_:g}-{hi_:g} kN"
@@ -229,6 +244,8 @@ def reconcile_rows(ld):
             elif key in ("se_kwh_m3", "icr_m3_h"):
                 cause = lambda m, v: _se_causes(m, ld, {**lcs[m], "volume_cm3": lcs[m]["volume_cm3"] * scale[m]}, ref,
                                                 "the paper")
+            elif key == "fside_mean_kn":
+                cause = lambda m, v: _side_causes(m, lcs[m]) + _force_causes(m, ld)
             else:
                 cause = lambda m, v: _force_causes(m, ld)
             src = "the paper's PFC3D cut" if r is not None else "no reference"

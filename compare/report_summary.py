@@ -74,6 +74,22 @@ def summary_paragraph(report):
                     unexplained += 1
                 else:
                     explained += 1
+    big = []
+    for name, ld in report["layers"].items():
+        for row in ld["reconciliation"]:
+            if row["section"] == "calibration" or row["quantity"] == "fside_mean_kn":
+                continue                     # calibration is its own table; a near-zero side force has no ratio
+            for m, v in row["methods"].items():
+                if v.get("beyond_scatter") and _ok(v.get("rel")):
+                    big.append((abs(v["rel"]), name, m, row, v))
+    if big:
+        big.sort(key=lambda t: -t[0])
+        said = []
+        for _, name, m, row, v in big[:3]:
+            cause = (row["causes"].get(m) or [""])[0]
+            said.append(f"{SOLVER[m]}'s {row['label']} on {name} is {v['rel']:+.0%} from {row['reference_source']}"
+                        + (f" ({cause})" if cause and not cause.startswith("no cause") else " (no cause found)"))
+        parts.append("Largest differences: " + "; ".join(said) + ".")
     parts.append(f"{explained + unexplained} difference{'s' if explained + unexplained != 1 else ''} exceed their "
                  f"scatter; {explained} carry a cause the numbers support, {unexplained} are stated without one.")
     if report["failed"]:
