@@ -88,15 +88,17 @@ def _fem(pv, np, spec):
     p.add_mesh(live.outline(), color="grey")
     p.add_mesh(live.extract_surface(), color="lightgrey", opacity=0.15)
     if cracked.n_cells:
-        p.add_mesh(cracked, scalars="crack_type", clim=(1, 3), cmap=["tab:blue", "tab:red", "tab:purple"],
-                   categories=True, scalar_bar_args={"title": "crack 1 tens. 2 shear 3 both", "color": "black"})
+        p.add_mesh(cracked, scalars="crack_type", clim=(0.5, 3.5), cmap=["tab:blue", "tab:red", "tab:purple"],
+                   n_colors=3, annotations={1: "tensile", 2: "shear", 3: "both"},
+                   scalar_bar_args={"title": "crack_type", "color": "black", "n_labels": 0, "position_x": 0.2, "position_y": 0.12, "width": 0.6, "label_font_size": 11})
     _finish(p, spec["damage"], f"femcut: cracked elements at {t:.2f} mm ({cracked.n_cells} of {live.n_cells} live)")
     p = _plotter(pv)
     p.add_mesh(live.outline(), color="grey")
     if gone.n_cells:
-        p.add_mesh(gone, scalars="erosion_cause", clim=(1, 4), categories=True,
+        p.add_mesh(gone, scalars="erosion_cause", clim=(0.5, 4.5), n_colors=4,
                    cmap=["tab:blue", "tab:orange", "tab:green", "tab:red"],
-                   scalar_bar_args={"title": "removed by 1 tens. 2 crush 3 strain 4 fragment", "color": "black"})
+                   annotations={1: "tensile", 2: "crushed", 3: "strain/inversion", 4: "fragment"},
+                   scalar_bar_args={"title": "erosion_cause", "color": "black", "n_labels": 0, "position_x": 0.2, "position_y": 0.12, "width": 0.6, "label_font_size": 11})
     _finish(p, spec["fragments"], f"femcut: removed elements at {t:.2f} mm ({gone.n_cells})")
 
 
@@ -110,9 +112,9 @@ def _dem(pv, np, spec):
     if "cracks" in spec["files"]:
         cracks = pv.read(spec["files"]["cracks"])
         n_cracks = cracks.n_points
-        p.add_mesh(cracks, scalars="type", clim=(1, 2), categories=True, cmap=["tab:blue", "tab:orange"],
-                   render_points_as_spheres=True, point_size=5,
-                   scalar_bar_args={"title": "crack 1 tensile 2 shear", "color": "black"})
+        p.add_mesh(cracks, scalars="type", clim=(0.5, 2.5), n_colors=2, cmap=["tab:blue", "tab:orange"],
+                   annotations={1: "tensile", 2: "shear"}, render_points_as_spheres=True, point_size=5,
+                   scalar_bar_args={"title": "crack type", "color": "black", "n_labels": 0, "position_x": 0.2, "position_y": 0.12, "width": 0.6, "label_font_size": 11})
     _finish(p, spec["damage"], f"demcut: broken bonds at {t:.2f} mm ({n_cracks})")
     if parts is None:
         return
