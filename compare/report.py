@@ -98,17 +98,19 @@ def local_client(workers=None):
 def _velocity_runs(study, layer, methods, fidelity):
     """{method: [(v, fmean kN, V cm3, cached result)]} of linear cuts at the study's speeds found in the cache."""
     out = {}
+    default_v = study.test_setup("linear_cut", fidelity)["velocity_m_s"]
     for m in methods:
         pts = []
-        for v in VELOCITIES:
+        for v in (None, *VELOCITIES):            # None: the report's own run, at the set-up's speed
             job = Job.make("run", study.folder, layer, m, "linear_cut", fidelity, velocity=v)
             try:
                 r = cached(job_key(job, study))
             except RockcutError:
                 r = None
-            if r is not None:
-                pts.append((v, r.get("fmean_kn"), r.get("volume_cm3"), r))
-        if len(pts) >= 2:
+            speed = default_v if v is None else v
+            if r is not None and all(p[0] != speed for p in pts):
+                pts.append((speed, r.get("fmean_kn"), r.get("volume_cm3"), r))
+        if len(pts) >= 2:                          # the set-up's speed alone is no study
             out[m] = pts
     return out
 

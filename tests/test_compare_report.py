@@ -153,6 +153,9 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
             raise RuntimeError("solver blew up")
         return original(material, pick, setup, **kw)
     monkeypatch.setattr(fake, "run_indentation", broken)
+    from compare.batch import Job, run_batch
+    run_batch([Job.make("run", study.folder, "b", "fem", "linear_cut", "smoke", velocity=v) for v in (0.5, 2.0)],
+              client=client, progress=False)                 # a velocity study of b with fem, made beforehand
     out = tmp_path / "rep"
     report = build_report(study.folder, ["b", "a"], "smoke", ("dem", "fem"), out, seeds=(0, 1), client=client,
                           progress=False, render=True, log=lambda *a: None)
@@ -174,6 +177,8 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
     a = data["layers"]["a"]["methods"]["fem"]
     assert a["linear_cut"]["seeds"] == [0, 1]
     assert a["class"]["class"] is not None and a["class"]["levels"]["fmax_kn"] is not None
+    assert sorted(p[0] for p in b["velocity"]["fem"]) == [0.5, 1.0, 2.0] and "dem" not in b["velocity"]
+    assert "Velocity study" in page and "velocity" not in data["layers"]["a"] or not data["layers"]["a"]["velocity"]
     # the stand-in writes no VTK: the report says so in place of the picture
     assert "no VTK snapshots" in page
     for row in b["reconciliation"]:
