@@ -128,9 +128,11 @@ def _collect_vtk(entry, study, out, fidelity):
     job, key, res = entry["job"], entry["key"], entry["result"]
     setup = study.test_setup(job.test, fidelity)
     total = setup.get("travel_mm") if job.test == "linear_cut" else setup.get("max_depth_mm")
-    if job.method == "fem" and res is not None:
-        total = res.get("travel_mm", total) if job.test == "linear_cut" else total
     src = snapshots(cache_dir() / key, total, DEM_SNAPSHOTS)
+    if any(p.name.endswith("_final.vtu") for _, _, p in src):      # femcut's last snapshot: at the run's end
+        end = _history(key).get("displacement_mm")
+        if end is not None and len(end):
+            src = snapshots(cache_dir() / key, float(end[-1]), DEM_SNAPSHOTS)
     if not src:
         return []
     folder = out / "vtk" / job.layer / f"{job.method}_{job.test}_s{job.seed}"
