@@ -59,6 +59,8 @@ def test_pvd_collects_the_snapshots_with_the_travel_as_time(tmp_path):
     assert root.get("type") == "Collection"
     assert [float(d.get("timestep")) for d in root.iter("DataSet")] == [1.51, 3.04, 6.0]
     assert [t for t, _, _ in read_pvd(pvd)] == [1.51, 3.04, 6.0]
+    import pyvista
+    assert list(pyvista.get_reader(str(pvd)).time_values) == [1.51, 3.04, 6.0]      # a time series to VTK's reader
     dem = tmp_path / "dem"
     dem.mkdir()
     for k in (1, 2):
