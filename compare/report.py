@@ -16,10 +16,11 @@ import math
 import shutil
 from pathlib import Path
 
-from . import figures
+from . import figures, units
 from .batch import Job, cache_dir, cached, job_key, run_batch
 from .case import load_study
 from .classify import classify
+from .empirical import all_estimates
 from .errors import RockcutError
 from .report_causes import SOLVER, reconcile_rows
 from .report_uncertainty import linear_cut as linear_cut_uncertainty
@@ -240,6 +241,9 @@ def _layer(study, layer, methods, fidelity, seeds, by, out, render):
             "joint_level": lay.properties.get("joint_spacing_level"),
             "energy_transfer_ratio": rh["energy_transfer_ratio"], "cutting_power_kw": rh["cutting_power_kw"],
             "methods": {}}
+    est = all_estimates(lay.bts_mpa * units.MPA, lay.ucs_mpa * units.MPA, lc_setup["depth_of_cut_mm"] * units.MM,
+                        pick["tip_angle_deg"], pick["friction"])
+    data["empirical_fmax_kn"] = {k: v / units.KN for k, v in est.items()}
     for m in methods:
         data["methods"][m] = _per_method(study, layer, m, fidelity, seeds, by, out, render)
     data["reconciliation"] = reconcile_rows(data)

@@ -69,7 +69,7 @@ def _resolution_causes(m, ld, test):
     if res > 2.0 * tip:
         out.append(f"at {ld['fidelity']} fidelity the {res:g} mm {'grains' if m == 'dem' else 'elements'} are "
                    f"{res / tip:.0f}x the {tip:g} mm tip radius, so the tip and the stress under it are not resolved")
-    if test == "linear_cut" and res >= depth / 2.0:
+    if test == "linear_cut" and res > depth / 2.0:      # fewer than two grains / elements across the cut's depth
         out.append(f"the {depth:g} mm depth of cut is {depth / res:.1f} {'grain' if m == 'dem' else 'element'}"
                    f"{'s' if depth / res != 1 else ''} deep at {res:g} mm resolution")
     return out
@@ -131,7 +131,7 @@ def _volume_causes(m, ld, value, ref, lc):
         elif k > 2.0 and _ok(chips) and chips > 0.05 * value:
             out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3, {chips:.3f} cm3 of it in chips that "
                        f"broke out beside and ahead of the pick")
-        elif k > 2.0 and res >= depth / 2.0:
+        elif k > 2.0 and res > depth / 2.0:
             out.append(f"{SOLVER[m]} removed {k:.1f}x the groove's {g:.3f} cm3: its {res:g} mm {body} come away "
                        f"whole, so a cut {depth / res:.1f} {body} deep removes more than the groove")
         elif k > 2.0:
@@ -169,6 +169,22 @@ def _side_causes(m, lc):
     why = " (the grains' random packing is not symmetric about the cut line)" if m == "dem" else ""
     return [f"{SOLVER[m]}'s mean side force is {fs / fc:+.0%} of its mean cutting force, where a cut symmetric "
             f"about its line has none on average{why}"]
+
+
+def _empirical_causes(m, ld, value, ref):
+    """The empirical peak-force estimates at the cut's depth (orientation, factor-two errors usual): where the run
+    falls within a factor two of their range and the reference does not, the numbers say so."""
+    est = ld.get("empirical_fmax_kn") or {}
+    vals = [v for v in est.values() if _ok(v)]
+    if not vals or not (_ok(value) and _ok(ref)):
+        return []
+    lo, hi = min(vals), max(vals)
+    near = lambda x: lo / 2.0 <= x <= 2.0 * hi
+    if near(value) and not near(ref):
+        return [f"the empirical estimates (Evans 1984, Goktan 1997, Roxborough & Liu 1995) give a peak of "
+                f"{lo:.2f}-{hi:.2f} kN at {ld['depth_of_cut_mm']:g} mm for this layer: {SOLVER[m]}'s {value:.2f} kN is "
+                f"within a factor two of them, the reference's {ref:.2f} kN is {ref / hi:.1f}x their largest"]
+    return []
 
 
 def _force_causes(m, ld):
@@ -246,6 +262,8 @@ def reconcile_rows(ld):
                                                 "the paper")
             elif key == "fside_mean_kn":
                 cause = lambda m, v: _side_causes(m, lcs[m]) + _force_causes(m, ld)
+            elif key == "fmax_kn":
+                cause = lambda m, v, r=r: _force_causes(m, ld) + _empirical_causes(m, ld, v, r)
             else:
                 cause = lambda m, v: _force_causes(m, ld)
             src = "the paper's PFC3D cut" if r is not None else "no reference"
@@ -281,7 +299,8 @@ def _between_causes(rows, ld, lcs):
             ch = {x: ld["methods"][x].get("linear_cut_chips_cm3") for x in (a, c)}
             out.append("chips: " + ", ".join(f"{SOLVER[x]} " + (f"{v:.3f} cm3" if _ok(v) else "not reported")
                                             for x, v in ch.items()))
-        elif row["section"] == "linear cut" and row["quantity"] in ("se_kwh_m3", "icr_m3_h") and a in lcs and c in lcs:
+        elif row["section"] in ("linear cut", "field") and row["quantity"] in ("se_kwh_m3", "icr_m3_h") and \
+                a in lcs and c in lcs:
             out += _se_causes(a, ld, lcs[a], lcs[c], SOLVER[c])
         elif row["section"] == "calibration":
             out += _calibration_causes(a, ld, row["quantity"]) + _calibration_causes(c, ld, row["quantity"])

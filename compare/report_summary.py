@@ -77,11 +77,11 @@ def summary_paragraph(report):
     big = []
     for name, ld in report["layers"].items():
         for row in ld["reconciliation"]:
-            if row["section"] == "calibration" or row["quantity"] == "fside_mean_kn":
-                continue                     # calibration is its own table; a near-zero side force has no ratio
+            if row["section"] in ("calibration", "field") or row["quantity"] in ("fside_mean_kn", "icr_m3_h"):
+                continue     # calibration is its own table; a near-zero side force has no ratio; ICR follows SE
             for m, v in row["methods"].items():
-                if v.get("beyond_scatter") and _ok(v.get("rel")):
-                    big.append((abs(v["rel"]), name, m, row, v))
+                if v.get("beyond_scatter") and _ok(v.get("rel")) and v["rel"] > -1.0:
+                    big.append((abs(math.log1p(v["rel"])), name, m, row, v))     # by factor, above or below
     if big:
         big.sort(key=lambda t: -t[0])
         said = []
