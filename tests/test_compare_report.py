@@ -27,7 +27,7 @@ def fake(monkeypatch, tmp_path):
 @pytest.fixture
 def client():
     from distributed import Client
-    c = Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0")
     yield c
     c.close()
 
@@ -199,7 +199,7 @@ def test_run_and_compare_batches_print_one_summary(fake, tmp_path, monkeypatch, 
     from compare.cli import main
     # an in-process cluster (the stand-in solver lives in this process); each batch closes its own
     monkeypatch.setattr(report, "local_client", lambda workers=None: Client(processes=False, n_workers=1,
-                                                                           threads_per_worker=1, dashboard_address=None))
+                                                                           threads_per_worker=1, dashboard_address=":0"))
     rc = main(["run", "cases/chuanyandong", "--layers", "b,a", "--seeds", "0-2", "--method", "dem", "--test",
                "linear_cut", "--fidelity", "smoke", "--out", str(tmp_path / "r")])
     text = capsys.readouterr().out
