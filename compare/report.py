@@ -204,8 +204,16 @@ def _per_method(study, layer, method, fidelity, seeds, by, out, render):
         got["linear_cut_unc"] = unc
         chips = h.get("chip_volume_cm3")
         got["linear_cut_chips_cm3"] = float(chips[-1]) if chips is not None and len(chips) else lc.get("chip_volume_cm3")
+    got["warnings"] = [f"{test}: {w}" for test in TESTS for w in (per_test.get(test) or {}).get("warnings") or []]
+    lc = got["linear_cut"] or {}
+    if lc and isinstance(lc.get("fmean_kn"), (int, float)) and lc["fmean_kn"] <= 0.0:
+        got["warnings"].append(f"linear_cut: the mean cutting force over the steady stage (from "
+                               f"{lc_setup['steady_from_mm']:g} mm) is {lc['fmean_kn']:.3g} kN: the pick touched no rock "
+                               "there, so SE and ICR say nothing about this rock")
     ind = got["indentation"] or {}
     se = (got["linear_cut"] or {}).get("se_kwh_m3")
+    if lc and isinstance(lc.get("fmean_kn"), (int, float)) and lc["fmean_kn"] <= 0.0:
+        se = None                                   # not a specific energy: no class from it
     if ind.get("fmax_kn") is None or (cal or {}).get("ucs_mpa") is None:
         c = {"class": None, "class_strict": None, "levels": {}, "disagree": False,
              "reason": "no class: Table 6's rule needs the method's UCS and indentation F-max"}

@@ -147,6 +147,9 @@ def _layer_section(ld, pngs):
     fails = [f for g in ld["methods"].values() for f in g["failed"]]
     if fails:
         parts.append("<p class=bad>Failed runs: " + "; ".join(f"{_e(f['run'])}: {_e(f['error'])}" for f in fails) + "</p>")
+    warns = [f"{SOLVER[m]} {w}" for m, g in ld["methods"].items() for w in g.get("warnings") or []]
+    if warns:
+        parts.append("<p class=bad>Warnings:</p><ul class=c>" + "".join(f"<li>{_e(w)}</li>" for w in warns) + "</ul>")
     parts.append("<h3>Calibration against Table 3</h3>" + _calibration(ld))
     parts.append("<h3>Indentation</h3>")
     parts.append(_img(pngs["indentation"], "Indentation force against depth per method; lab F-max: mean (line), 95 % CI "
