@@ -89,7 +89,8 @@ def execute(job_fields, calibration=None):
         else:
             result = runner.run_test(study, job.layer, job.method, job.test, job.fidelity, out, job.velocity,
                                      job.seed, job.elastic, False, _quiet, dict(job.conditions), dict(job.mechanisms))
-        files = {p.name: p.read_text() for p in out.iterdir() if p.suffix in (".json", ".csv")}
+        # the VTK snapshots too: a cluster has no shared disk, and the report renders them
+        files = {p.name: p.read_text() for p in out.iterdir() if p.suffix in (".json", ".csv", ".vtu")}
         return {"result": json.loads(json.dumps(result, default=str)), "files": files,
                 "wall_s": time.monotonic() - t0}
 
@@ -133,7 +134,7 @@ def connect(scheduler=None, workers=None):
     n = workers or os.cpu_count() or 1
     if not (isinstance(n, int) and 1 <= n <= 256):
         raise RockcutError(f"--workers {n!r}: expected an integer in [1, 256]")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, silence_logs=40)
     return Client(cluster, timeout=CONNECT_TIMEOUT_S)
 
