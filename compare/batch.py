@@ -222,7 +222,9 @@ def _run_jobs(client, todo, studies, progress, label):
     futures = {}
     for key, job in todo.items():
         cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
-        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False)] = key
+        # a fresh dask key per submission (a retried job runs again), named after the batch
+        name = f"{label.replace(' ', '_')}-{key}-{time.time_ns()}"
+        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False, key=name)] = key
     bar = _bar(progress, label, len(futures))
     try:
         for fut in as_completed(list(futures)):

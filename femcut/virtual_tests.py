@@ -120,24 +120,9 @@ def ucs_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elas
     deviator = force / area
     young = _secant_modulus(strain, deviator, float(deviator.max()))
     stress = deviator + s3
-    res = TestResult(_refined_peak(stress), young, strain, stress, sim.steps, d.n_elements)
+    res = TestResult(float(stress.max()), young, strain, stress, sim.steps, d.n_elements)
     res.joint_elements = n_joint
     return res
-
-
-def _refined_peak(stress):
-    """The peak of a curve sampled once a chunk: the vertex of the parabola through the largest sample and its
-    two neighbours (samples are equally spaced in time). The largest sample alone is low by up to the rise over
-    half a chunk, about 1 % here, which biases any comparison of peaks (a rate slope) by more than that."""
-    y = np.asarray(stress, dtype=float)
-    i = int(np.argmax(y))
-    if i == 0 or i == len(y) - 1:
-        return float(y[i])
-    y0, y1, y2 = y[i - 1], y[i], y[i + 1]
-    curv = y0 - 2.0 * y1 + y2
-    if curv >= 0.0:
-        return float(y1)
-    return float(y1 - 0.125 * (y0 - y2) ** 2 / curv)
 
 
 def _secant_modulus(strain, stress, peak):
@@ -179,7 +164,7 @@ def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup()
     strain, force = _load_until_drop(sim, top, 1, vt.diameter, 5 * expected if not elastic else expected,
                                      vt.stop_fraction)
     stress = 2 * force / (math.pi * vt.diameter * vt.bts_thickness)
-    res = TestResult(_refined_peak(stress), float("nan"), strain, stress, sim.steps, d.n_elements)
+    res = TestResult(float(stress.max()), float("nan"), strain, stress, sim.steps, d.n_elements)
     res.joint_elements = n_joint
     return res
 

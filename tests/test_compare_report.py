@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import fake_solver
-from compare import runner
+from compare import batch, runner
 from compare.errors import RockcutError
 
 
@@ -195,10 +195,9 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
 
 def test_run_and_compare_batches_print_one_summary(fake, tmp_path, monkeypatch, capsys):
     from distributed import Client
-    from compare import report
     from compare.cli import main
     # an in-process cluster (the stand-in solver lives in this process); each batch closes its own
-    monkeypatch.setattr(report, "local_client", lambda workers=None: Client(processes=False, n_workers=1,
+    monkeypatch.setattr(batch, "connect", lambda scheduler=None, workers=None: Client(processes=False, n_workers=1,
                                                                            threads_per_worker=1, dashboard_address=":0"))
     rc = main(["run", "cases/chuanyandong", "--layers", "b,a", "--seeds", "0-2", "--method", "dem", "--test",
                "linear_cut", "--fidelity", "smoke", "--out", str(tmp_path / "r")])

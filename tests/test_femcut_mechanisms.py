@@ -93,16 +93,19 @@ def test_no_mechanisms_is_the_default_run_to_the_bit(rock):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
 
 
-def test_strength_mechanisms_scale_tensile_strength_and_cohesion_only(rock):
+def test_strength_mechanisms_scale_strengths_and_toughness_only(rock):
+    """Strengths by f, fracture energies by f^2 (toughness follows strength: mechanisms/_scaling.py); stiffness
+    and friction untouched."""
     wet = Moisture(softening_coefficient=0.77, saturation=0.5, exponent=2.0).apply_material(rock)
     f = 0.77 ** (2.0 * 0.5)
     assert wet.tensile_strength == pytest.approx(rock.tensile_strength * f)
     assert wet.cohesion == pytest.approx(rock.cohesion * f)
     fast = Rate(loading_rate=1e-3, reference_rate=1e-5, sensitivity=0.05).apply_material(rock)
     assert fast.cohesion == pytest.approx(rock.cohesion * 1.10)
-    for m in (wet, fast):  # stiffness, friction and fracture energies untouched
-        assert (m.young, m.poisson, m.friction_angle_deg, m.fracture_energy, m.compressive_fracture_energy) == (
-            rock.young, rock.poisson, rock.friction_angle_deg, rock.fracture_energy, rock.compressive_fracture_energy)
+    for m, g in ((wet, f), (fast, 1.10)):
+        assert m.fracture_energy == pytest.approx(rock.fracture_energy * g * g)
+        assert m.compressive_fracture_energy == pytest.approx(rock.compressive_fracture_energy * g * g)
+        assert (m.young, m.poisson, m.friction_angle_deg) == (rock.young, rock.poisson, rock.friction_angle_deg)
 
 
 def test_smoke_ucs_saturated_over_dry_is_k_r(rock):

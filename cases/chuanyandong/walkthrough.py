@@ -17,7 +17,8 @@ from compare import figures, units
 from compare.batch import Job, cache_dir, run_batch
 from compare.case import load_study
 from compare.classify import classify
-from compare.report import local_client, parse_layers, parse_methods
+from compare.batch import connect
+from compare.report import parse_layers, parse_methods
 from compare.stats import describe
 
 HERE = Path(__file__).resolve().parent
@@ -45,7 +46,7 @@ def main(argv=None):
     #    layer's UCS, BTS and E first, then runs the tests on the calibrated material; results are cached.
     jobs = [Job.make("run", HERE, layer, m, test, args.fidelity)
             for layer in layers for m in methods for test in ("indentation", "linear_cut")]
-    client = None if args.scheduler else local_client(args.workers)
+    client = None if args.scheduler else connect(None, args.workers)
     try:
         entries, stats = run_batch(jobs, scheduler=args.scheduler, client=client, label="walkthrough")
     finally:
