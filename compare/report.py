@@ -20,6 +20,7 @@ from . import figures, units
 from .batch import Job, cache_dir, cached, connect, job_key, run_batch
 from .case import load_study
 from .classify import classify
+from .provenance import provenance, utc_now
 from .empirical import all_estimates
 from .errors import RockcutError
 from .report_causes import SOLVER, reconcile_rows
@@ -297,6 +298,7 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
     from .report_html import write_html
     from .report_summary import study_rows, summary_paragraph
     study = load_study(study_folder)
+    started = utc_now()
     layers = list(layers or [study.default_layer])
     for name in layers:
         study.layer(name)
@@ -329,6 +331,11 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
         for g in ld["methods"].values():          # the curves as drawn, so that report.json holds every number
             g["history"] = {t: {k: v.tolist() for k, v in h.items()} for t, h in g.pop("histories", {}).items()}
         report["layers"][name] = ld
+    report["interrupted"] = bool(stats.get("interrupted"))
+    if report["interrupted"]:
+        report["partial"] = ("interrupted: the runs listed under failed as 'not run (interrupted)' are missing; the "
+                             "same command resumes from the cache")
+    report["provenance"] = provenance(None, None, started)
     report["table"] = study_rows(report)
     report["summary"] = summary_paragraph(report)
     write_json(out / "report.json", report)
