@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from .batch import Job, cache_dir, run_batch
+from .provenance import provenance
 from .runner import write_json
 from .stats import describe
 
@@ -105,7 +106,11 @@ def run_and_summarize(study, layers, methods, tests, fidelity, seeds, out, sched
             (folder / "history.csv").write_text(hist.read_text())
     rows = summarize(entries)
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "summary.json", {"rows": rows, "batch": stats})
+    summary = {"rows": rows, "batch": stats, "interrupted": bool(stats.get("interrupted")),
+               "provenance": provenance(None, None, None)}
+    if summary["interrupted"]:
+        summary["partial"] = "interrupted: runs missing from rows were not made; the same command resumes"
+    write_json(out / "summary.json", summary)
     log(format_summary(rows, study))
     log(f"{stats['runs']} run(s) made, {stats['cached']} from the cache, {stats['failed']} failed, "
         f"{stats['wall_s']:.0f} s -> {out}/summary.json")
