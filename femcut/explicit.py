@@ -223,31 +223,42 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     return new_t, new_s, n_erode, vol_erode, e_min, e_max
 
 
-@njit(cache=True, fastmath=FM)
+@njit(parallel=True, cache=True, fastmath=FM)
 def joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, crack, buf):
     """Joint elements: their force from the element loop is replaced by the one of the joint-capped stress.
 
     The element loop has already updated the element's damage this step, so `update_stress` gives the
     same nominal stress again (nothing can grow twice); the difference of the capped and that stress goes
-    into the force buffer of the element's thread block. Returns the new (tensile, shear) cracks."""
-    nt = 0
-    ns = 0
-    for j in range(jlist.shape[0]):
-        e = jlist[j]
-        if alive[e] != 1:
-            continue
-        h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
-        eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-        st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
-        cr0 = crack[e]
-        sc = joint_cap(e, st[0], st[1], st[2], st[3], st[4], st[5], jn, prm[P_J_TAN], prm[P_J_COH], crack)
-        cr1 = crack[e]
-        nt += (cr1 & 1) - (cr0 & 1)
-        ns += ((cr1 & 2) - (cr0 & 2)) // 2
-        if sc[0] != st[0] or sc[1] != st[1] or sc[2] != st[2] or sc[3] != st[3] or sc[4] != st[4] or sc[5] != st[5]:
-            add_nodal_forces(e, kconn, kgrad, vol[e], sc[0] - st[0], sc[1] - st[1], sc[2] - st[2], sc[3] - st[3],
-                             sc[4] - st[4], sc[5] - st[5], buf[jblk[j]])
-    return nt, ns
+    into the force buffer of the element's thread block. The joint list is sorted by element and the thread
+    blocks are element ranges, so each block's joints are one run: the runs go to threads whole, each writes
+    only its own block's buffer, in the serial order (same bits). Returns the new (tensile, shear) cracks."""
+    n = jlist.shape[0]
+    starts = np.empty(n + 1, np.int64)
+    g = 0
+    for j in range(n):
+        if j == 0 or jblk[j] != jblk[j - 1]:
+            starts[g] = j
+            g += 1
+    starts[g] = n
+    nts = np.zeros(g, np.int64)
+    nss = np.zeros(g, np.int64)
+    for k in prange(g):
+        for j in range(starts[k], starts[k + 1]):
+            e = jlist[j]
+            if alive[e] != 1:
+                continue
+            h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
+            eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+            st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+            cr0 = crack[e]
+            sc = joint_cap(e, st[0], st[1], st[2], st[3], st[4], st[5], jn, prm[P_J_TAN], prm[P_J_COH], crack)
+            cr1 = crack[e]
+            nts[k] += (cr1 & 1) - (cr0 & 1)
+            nss[k] += ((cr1 & 2) - (cr0 & 2)) // 2
+            if sc[0] != st[0] or sc[1] != st[1] or sc[2] != st[2] or sc[3] != st[3] or sc[4] != st[4] or sc[5] != st[5]:
+                add_nodal_forces(e, kconn, kgrad, vol[e], sc[0] - st[0], sc[1] - st[1], sc[2] - st[2],
+                                 sc[3] - st[3], sc[4] - st[4], sc[5] - st[5], buf[jblk[j]])
+    return nts.sum(), nss.sum()
 
 
 @njit(cache=True)
