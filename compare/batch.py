@@ -96,8 +96,8 @@ def execute(job_fields, calibration=None):
 
 
 def cache_dir():
-    root = os.environ.get("ROCKCUT_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "rockcut")
-    return Path(root) / "runs"
+    from .runner import cache_root
+    return cache_root() / "runs"
 
 
 def cached(key):

@@ -133,7 +133,7 @@ def _effects(rep):
 def write_html(path, rep, columns, layers, r):
     from .runner import _atomic_write
     c = rep["cause"]
-    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>rockcut diagnose</title>"
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>rockcut diagnose</title>"
              "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto}table{border-collapse:collapse}"
              "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px}</style></head><body>",
              "<h1>rockcut diagnose</h1>", f"<p><b>{html.escape(rep['verdict'])}</b></p>",

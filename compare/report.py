@@ -11,7 +11,6 @@ support (compare/report_causes.py) and the class by Table 6's rule. docs/report.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import shutil
 from pathlib import Path
@@ -23,7 +22,7 @@ from .classify import classify
 from .provenance import provenance, utc_now
 from .empirical import all_estimates
 from .errors import RockcutError
-from .report_causes import SOLVER, reconcile_rows
+from .report_causes import reconcile_rows
 from .report_uncertainty import linear_cut as linear_cut_uncertainty
 from .report_uncertainty import over_seeds
 from .report_vtk import snapshots, write_pvd
@@ -114,7 +113,7 @@ def _history(key):
 
 def _collect_vtk(entry, study, out, fidelity):
     """Copy a run's snapshots (kept in the cache by the batch) beside the report with a .pvd; [(t, part, path)]."""
-    job, key, res = entry["job"], entry["key"], entry["result"]
+    job, key = entry["job"], entry["key"]
     setup = study.test_setup(job.test, fidelity)
     total = setup.get("travel_mm") if job.test == "linear_cut" else setup.get("max_depth_mm")
     src = snapshots(cache_dir() / key, total, DEM_SNAPSHOTS)

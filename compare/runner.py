@@ -72,9 +72,13 @@ def micro_properties_si(layer):
     return _from_declarations(MICRO_FIELDS, m, "start") if m else None
 
 
+def cache_root():
+    """The caller's cache: calibrations, runs and packings live under it ($ROCKCUT_CACHE, else ~/.cache/rockcut)."""
+    return Path(os.environ.get("ROCKCUT_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "rockcut"))
+
+
 def _cache_dir():
-    root = os.environ.get("ROCKCUT_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "rockcut")
-    return Path(root) / "calibrations"
+    return cache_root() / "calibrations"
 
 
 def calibration_inputs(study, layer, solver, fidelity):
