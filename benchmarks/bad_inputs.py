@@ -117,7 +117,7 @@ def main():
     case("init: into a non-empty folder", ["init", str(root / "full")], guard=[root / "full" / "keep.txt"])
     case("compare: bad --methods", ["compare", S, "--layer", "b", "--methods", "dem,xyz", "--out", str(root / "x")])
     for args, name in ((["--methods", "dem,xyz"], "case script: bad --methods"), (["--seed", "-1"], "case script: seed -1")):
-        r = sh([sys.executable, str(STUDY / "layer_b.py"), *args, "--out", str(root / "x")], env=env)
+        r = sh([sys.executable, str(STUDY / "walkthrough.py"), *args, "--out", str(root / "x")], env=env)
         verdict = classify(r)
         cases.append({"case": name, "verdict": verdict, "status": r.returncode, "stderr": r.stderr.strip().splitlines()[-1:]})
         print(f"{verdict:<10} {name:<58} {r.stderr.strip()[:110]}", flush=True)

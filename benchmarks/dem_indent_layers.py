@@ -23,11 +23,10 @@ import numpy as np
 from scipy import stats
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import demcut                                             # noqa: E402
-from compare.case import load_study                       # noqa: E402
-from compare.runner import build_inputs                   # noqa: E402
-from compare.metrics import summarize_indentation, indentation_fmax   # noqa: E402
+import demcut
+from compare.case import load_study
+from compare.runner import build_inputs
+from compare.metrics import summarize_indentation, indentation_fmax
 
 TABLE4 = {"bU": 2.22, "b": 1.47, "bD": 1.85, "a": 1.86, "aD": 2.23}
 

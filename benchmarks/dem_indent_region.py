@@ -8,9 +8,8 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-from demcut import IndentationSetup, Pick, run_indentation, table5_material, Material  # noqa: E402
-from compare.metrics import indentation_fmax  # noqa: E402
+from demcut import IndentationSetup, Pick, run_indentation, table5_material, Material
+from compare.metrics import indentation_fmax
 
 
 def main():

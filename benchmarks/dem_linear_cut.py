@@ -10,13 +10,11 @@ Paper fidelity (0.5 mm in the cutting zone, graded to 4 x outside it, 20 mm at 1
 """
 import argparse
 import json
-import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-from demcut import LinearCutSetup, Pick, run_linear_cut, Material, table5_material  # noqa: E402
-from compare.metrics import summarize_linear_cut  # noqa: E402
+from demcut import LinearCutSetup, Pick, run_linear_cut, Material, table5_material
+from compare.metrics import summarize_linear_cut
 
 
 def main():

@@ -12,9 +12,8 @@ from dataclasses import replace
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-from demcut import table5_material                          # noqa: E402
-from demcut.virtual_tests import ucs_test, brazilian_test   # noqa: E402
+from demcut import table5_material
+from demcut.virtual_tests import ucs_test, brazilian_test
 
 RES = {"smoke": 2e-3, "coarse": 1e-3}
 

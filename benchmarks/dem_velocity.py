@@ -11,9 +11,8 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-from demcut import LinearCutSetup, Pick, run_linear_cut, Material, table5_material  # noqa: E402
-from compare.metrics import summarize_linear_cut  # noqa: E402
+from demcut import LinearCutSetup, Pick, run_linear_cut, Material, table5_material
+from compare.metrics import summarize_linear_cut
 
 
 def main():

@@ -14,7 +14,6 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,11 +22,10 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE / "yade-jcfpm"
-sys.path.insert(0, str(HERE.parent))
 
-from demcut import laws                       # noqa: E402
-from demcut.engine import Simulation          # noqa: E402
-from demcut.packing import spatial_order      # noqa: E402
+from demcut import laws
+from demcut.engine import Simulation
+from demcut.packing import spatial_order
 
 E, KS_OVER_KN, RHO, DAMP, DT = 30e9, 0.3, 2650.0, 0.4, 2.602245e-8
 SIG_T, COH, PHI_DEG = 10e6, 40e6, 30.0

@@ -12,12 +12,11 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-import femcut                                                       # noqa: E402
-from compare import units                                           # noqa: E402
-from compare.case import load_study                                 # noqa: E402
-from compare.metrics import summarize_indentation, summarize_linear_cut  # noqa: E402
-from compare.runner import build_inputs, calibration          # noqa: E402
+import femcut
+from compare import units
+from compare.case import load_study
+from compare.metrics import summarize_indentation, summarize_linear_cut
+from compare.runner import build_inputs, calibration
 
 
 def main():

@@ -11,10 +11,9 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-from compare.case import load_study          # noqa: E402
-from compare.runner import run_test          # noqa: E402
-from compare.stats import describe           # noqa: E402
+from compare.case import load_study
+from compare.runner import run_test
+from compare.stats import describe
 
 
 def main():

@@ -1,8 +1,9 @@
 """Velocity study of the femcut linear cut (layer b): 0.25, 0.5, 1, 2, 4 m/s.
 
-Calibrates layer b at coarse fidelity once, then cuts `--travel` mm at each speed and reduces every
+Takes layer b's calibration at `--fidelity` (coarse: 1 mm) from compare's one calibration cache (calibrating
+once if it is not there), then cuts `--travel` mm at each speed with that fidelity's set-up and reduces every
 history with compare's metrics. Writes benchmarks/results/fem_velocity.json.
-Run: .venv/bin/python benchmarks/fem_velocity.py --travel 8 --resolution 1.0
+Run: .venv/bin/python benchmarks/fem_velocity.py --travel 8 --fidelity coarse
 """
 from __future__ import annotations
 
@@ -12,24 +13,27 @@ import time
 from pathlib import Path
 
 import femcut
+from compare.case import load_study
 from compare.metrics import summarize_linear_cut
+from compare.runner import calibration
 
-LAB_B = dict(density=2750.0, young=3.10e9, poisson=0.22, ucs=21.35e6, bts=4.13e6, cohesion=4.70e6,
-             friction_angle_deg=42.52)
+STUDY = Path(__file__).resolve().parents[1] / "cases" / "chuanyandong"
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--travel", type=float, default=8.0, help="mm")
-    ap.add_argument("--resolution", type=float, default=1.0, help="mm")
+    ap.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"))
     ap.add_argument("--speeds", default="0.25,0.5,1,2,4")
     args = ap.parse_args()
-    cal = femcut.calibrate(**LAB_B, resolution=args.resolution * 1e-3, fidelity="coarse")
+    study = load_study(STUDY)
+    _, material = calibration(study, "b", "fem", args.fidelity)
+    args.resolution = study.test_setup("linear_cut", args.fidelity)["resolution_mm"]
     rows = []
     for v in (float(s) for s in args.speeds.split(",")):
         t0 = time.perf_counter()
         setup = femcut.LinearCutSetup(resolution=args.resolution * 1e-3, velocity=v, travel=args.travel * 1e-3)
-        res = femcut.run_linear_cut(cal.material, femcut.Pick(), setup)
+        res = femcut.run_linear_cut(material, femcut.Pick(), setup)
         m = summarize_linear_cut(res, steady_from=min(4e-3, 0.4 * args.travel * 1e-3))
         rows.append({"velocity_m_s": v, "wall_s": time.perf_counter() - t0, "n_elements": res.n_bodies,
                      "steps": res.steps, "kinetic_fraction": res.info["kinetic_fraction"],
@@ -42,7 +46,7 @@ def main():
         print(json.dumps(rows[-1]), flush=True)
     out = Path(__file__).parent / "results" / "fem_velocity.json"
     out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps({"travel_mm": args.travel, "resolution_mm": args.resolution, "runs": rows}, indent=2))
+    out.write_text(json.dumps({"travel_mm": args.travel, "resolution_mm": args.resolution, "fidelity": args.fidelity, "runs": rows}, indent=2))
 
 
 if __name__ == "__main__":

@@ -67,8 +67,27 @@ def _quiet(*args, **kwargs):
     pass
 
 
-def execute(job_fields, calibration=None):
-    """Run one job in a private folder (on a worker, or in this process); return its result and files."""
+def execute(job_fields, calibration=None, progress_id=None):
+    """Run one job in a private folder (on a worker, or in this process); return its result and files.
+
+    On a Dask worker, its solver's progress goes to the caller as events tagged `progress_id`."""
+    from .progress import reporting
+    worker = _current_worker() if progress_id is not None else None
+    if worker is None:
+        return _execute(job_fields, calibration)
+    with reporting(progress_id, worker):
+        return _execute(job_fields, calibration)
+
+
+def _current_worker():
+    try:
+        from distributed import get_worker
+        return get_worker()
+    except (ImportError, ValueError):
+        return None
+
+
+def _execute(job_fields, calibration):
     from . import runner
     from .case import load_study
     job = Job(**{k: tuple(tuple(p) for p in v) if k in ("conditions", "mechanisms") else v
@@ -200,33 +219,41 @@ def _run_jobs(client, todo, studies, progress, label):
     for job in todo.values():
         cal_jobs.setdefault((job.study, job.layer, job.method, job.fidelity, job.seed), job)
     calibrations, n_cal = {}, 0
-    pending = {}
+    missing = {}
     for ident, job in cal_jobs.items():
-        study = studies[job.study]
-        got = runner.cached_calibration(study, job.layer, job.method, job.fidelity, job.seed)
+        got = runner.cached_calibration(studies[job.study], job.layer, job.method, job.fidelity, job.seed)
         if got is not None:
             calibrations[ident] = got[0]
         else:
-            cal = dataclasses.replace(job, kind="calibrate")
-            pending[client.submit(execute, dataclasses.asdict(cal), pure=False)] = ident
-    for fut in as_completed(list(pending)):
-        ident = pending[fut]
-        data = fut.result()["result"]
-        study = studies[ident[0]]
-        solver = runner.solver_module(ident[2])
-        name, _ = runner._calibration_key(study, ident[1], ident[2], ident[3], ident[4], solver)
-        runner._cache_dir().mkdir(parents=True, exist_ok=True)
-        runner.write_json(runner._cache_dir() / name, data)
-        calibrations[ident] = data
-        n_cal += 1
-    futures = {}
-    for key, job in todo.items():
-        cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
-        # a fresh dask key per submission (a retried job runs again), named after the batch
-        name = f"{label.replace(' ', '_')}-{key}-{time.time_ns()}"
-        futures[client.submit(execute, dataclasses.asdict(job), cal, pure=False, key=name)] = key
-    bar = _bar(progress, label, len(futures))
+            missing[ident] = dataclasses.replace(job, kind="calibrate")
+    bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
     try:
+        pending = {}
+        for ident, cal in missing.items():
+            name = _dask_name("calibrate", cal, label)
+            if bar:
+                bar.name(name, f"calibrate {cal.method} {cal.layer} {cal.fidelity} s{cal.seed}")
+            pending[client.submit(execute, dataclasses.asdict(cal), None, name, pure=False, key=name)] = ident
+        for fut in as_completed(list(pending)):
+            ident = pending[fut]
+            data = fut.result()["result"]
+            study = studies[ident[0]]
+            solver = runner.solver_module(ident[2])
+            name, _ = runner._calibration_key(study, ident[1], ident[2], ident[3], ident[4], solver)
+            runner._cache_dir().mkdir(parents=True, exist_ok=True)
+            runner.write_json(runner._cache_dir() / name, data)
+            calibrations[ident] = data
+            n_cal += 1
+            if bar:
+                bar.advance()
+        futures = {}
+        for key, job in todo.items():
+            cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
+            # a fresh dask key per submission (a retried job runs again), named after the batch
+            name = _dask_name(key, job, label)
+            if bar:
+                bar.name(name, job.label)
+            futures[client.submit(execute, dataclasses.asdict(job), cal, name, pure=False, key=name)] = key
         for fut in as_completed(list(futures)):
             key = futures[fut]
             try:
@@ -238,7 +265,7 @@ def _run_jobs(client, todo, studies, progress, label):
             if bar:
                 bar.advance()
     except KeyboardInterrupt:
-        for fut in futures:
+        for fut in list(locals().get("futures", {})) + list(locals().get("pending", {})):
             fut.cancel()
         raise
     finally:
@@ -247,23 +274,58 @@ def _run_jobs(client, todo, studies, progress, label):
     return n_cal
 
 
-class _bar:
-    """One rich progress bar with an ETA over the batch's runs."""
+def _dask_name(key, job, label):
+    return f"{label.replace(' ', '_')}-{key}-{job.method}-{time.time_ns()}"
 
-    def __new__(cls, progress, label, total):
-        if not progress or total == 0:
-            return None
-        return super().__new__(cls)
 
-    def __init__(self, progress, label, total):
+class BatchProgress:
+    """rich progress: one bar with an ETA over the whole batch (calibrations and runs), and one bar per running
+    solver, fed by the events its worker sends (compare.progress.WorkerProgress)."""
+
+    def __init__(self, client, label, total):
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn, TimeRemainingColumn
+        from .progress import TOPIC
         self.p = Progress("[bold]{task.description}", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                           "eta", TimeRemainingColumn(), transient=False)
         self.task = self.p.add_task(label, total=total)
+        self.labels, self.running = {}, {}
+        self.client, self.topic = client, TOPIC
         self.p.start()
+        try:
+            client.subscribe_topic(TOPIC, self._event)
+        except Exception:                    # an old scheduler without topics: the batch bar alone
+            self.topic = None
+
+    def name(self, job, label):
+        self.labels[job] = label
+
+    def _event(self, event):
+        msg = event[1] if isinstance(event, (tuple, list)) else event
+        if not isinstance(msg, dict) or msg.get("job") not in self.labels:
+            return
+        job = msg["job"]
+        if msg.get("finished"):
+            task = self.running.pop(job, None)
+            if task is not None:
+                self.p.remove_task(task)
+            return
+        total = msg["total"] or None                  # a lab test runs until its peak: no total, no ETA
+        what = f"  {self.labels[job]}" + (" (to its first chip)" if msg.get("upper_bound") else "")
+        if msg.get("label") and msg["label"].startswith("calibrate"):
+            what = f"  {self.labels[job]} trial"
+        if job not in self.running:
+            self.running[job] = self.p.add_task(what, total=total)
+        self.p.update(self.running[job], description=what, total=total, completed=msg["step"])
 
     def advance(self):
         self.p.advance(self.task)
 
     def stop(self):
+        if self.topic:
+            try:
+                self.client.unsubscribe_topic(self.topic)
+            except Exception:
+                pass
+        for task in self.running.values():
+            self.p.remove_task(task)
         self.p.stop()

@@ -1,8 +1,69 @@
-"""A progress line for long runs: steps, displacement, force, elapsed and estimated time left."""
+"""Progress of long runs: a line (steps, displacement, force, elapsed, time left) in this process, or, on a
+Dask worker, events that the caller's progress display turns into one bar per running solver."""
 from __future__ import annotations
 
 import sys
 import time
+
+TOPIC = "rockcut-progress"
+_worker_job = None      # (job id, worker) while batch.execute runs a job on a Dask worker
+
+
+def progress_for(label, **kw):
+    """The progress callable a run gets: a printed line here, events to the caller on a worker."""
+    if _worker_job is not None:
+        return WorkerProgress(label, *_worker_job, **kw)
+    return ProgressPrinter(label, **kw)
+
+
+class reporting:
+    """While a batch job runs on `worker`, its solvers' progress goes to the caller as events tagged `job`."""
+
+    def __init__(self, job, worker):
+        self.job, self.worker = job, worker
+
+    def __enter__(self):
+        global _worker_job
+        self._previous, _worker_job = _worker_job, (self.job, self.worker)
+        return self
+
+    def __exit__(self, *exc):
+        global _worker_job
+        _worker_job = self._previous
+        WorkerProgress(None, self.job, self.worker).finish()
+        return False
+
+
+class WorkerProgress:
+    """Same call as ProgressPrinter; sends (job, label, step, total, elapsed) to the caller at most once a second."""
+
+    def __init__(self, label, job, worker, every_s=1.0, upper_bound=False, lab=False):
+        self.label, self.job, self.worker, self.every_s = label, job, worker, every_s
+        self.lab, self.upper_bound = lab, upper_bound
+        self._last = -1e9
+        self.last_step = 0
+
+    def __call__(self, step, total_steps, displacement, force, elapsed_s):
+        self.last_step = step
+        now = time.monotonic()
+        if now - self._last < self.every_s and step < total_steps:
+            return
+        self._last = now
+        self._send({"job": self.job, "label": self.label, "step": int(step),
+                    "total": 0 if self.lab else int(total_steps), "elapsed_s": float(elapsed_s),
+                    "upper_bound": self.upper_bound})
+
+    def done(self):
+        pass
+
+    def finish(self):
+        self._send({"job": self.job, "finished": True})
+
+    def _send(self, msg):
+        try:
+            self.worker.log_event(TOPIC, msg)
+        except Exception:                   # progress is a courtesy: it never stops a run
+            pass
 
 
 class ProgressPrinter:

@@ -148,18 +148,3 @@ def format_reconciliation(report):
             a, b = report["methods"]
             lines.append(f"  {a} vs {b}, {test}: " + ", ".join(f"{k} {_pct(v)}" for k, v in d.items()))
     return "\n".join(lines)
-
-
-def layer_script(study_folder, layer, argv=None):
-    """The body of a case script (cases/<study>/layer_<L>.py): `rockcut compare` on the layer, coarse by default,
-    with the command line's checks, one-line errors and exit statuses."""
-    import sys
-
-    from .cli import main
-    argv = list(sys.argv[1:] if argv is None else argv)
-    defaults = []
-    if not any(a == "--fidelity" or a.startswith("--fidelity=") for a in argv):
-        defaults += ["--fidelity", "coarse"]
-    if not any(a == "--out" or a.startswith("--out=") for a in argv):
-        defaults += ["--out", f"runs/{Path(study_folder).name}-{layer}"]
-    sys.exit(main(["compare", str(study_folder), "--layer", layer, *defaults, *argv]))

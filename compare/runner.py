@@ -21,7 +21,7 @@ from .conditions import mechanisms_record, solver_mechanisms
 from .errors import RockcutError
 from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LAYER_FIELDS, LINEAR_CUT_FIELDS, MICRO_FIELDS, PICK_FIELDS
 from .metrics import summarize_indentation, summarize_linear_cut
-from .progress import ProgressPrinter
+from .progress import progress_for
 from .verification import elastic_cone_check
 from .provenance import code_fingerprint, input_hash, provenance, utc_now
 
@@ -155,7 +155,7 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     started = utc_now()
     if out_dir is not None:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
-    printer = ProgressPrinter(f"calibrate {method} {layer} {fidelity}")
+    printer = progress_for(f"calibrate {method} {layer} {fidelity}")
     t0 = time.monotonic()
     cache = _cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
@@ -403,7 +403,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     if finished is not None:
         return finished
     runner = solver.run_indentation if test == "indentation" else solver.run_linear_cut
-    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}", upper_bound=test == "indentation")
+    printer = progress_for(f"{method} {test} {layer} {fidelity}", upper_bound=test == "indentation")
     result = runner(material, pick, setup, mechanisms=mechs, out_dir=str(out_dir), progress=printer, resume=resume,
                     elastic=elastic)
     printer.done()
@@ -526,7 +526,7 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
                                                    key, False, overwrite, log)
     if finished is not None:
         return finished
-    printer = ProgressPrinter(f"{method} {test} {layer} {fidelity}", lab=True)
+    printer = progress_for(f"{method} {test} {layer} {fidelity}", lab=True)
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
                               resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)
     printer.done()

@@ -62,3 +62,27 @@ def test_the_default_local_cluster_starts(monkeypatch):
         cluster = client.cluster
         client.close()
         cluster.close()
+
+def test_each_running_solver_reports_its_progress_to_the_caller(fake, client):
+    """A worker's solver progress reaches the caller as events, one stream per job (the per-solver bars), and a
+    job's stream ends with `finished` (its bar is removed)."""
+    import time
+
+    from distributed import Client
+
+    from compare.progress import TOPIC
+    seen = []
+    with Client(client.scheduler.address, timeout=10) as observer:
+        observer.subscribe_topic(TOPIC, lambda event: seen.append(event[1]))
+        jobs = [batch.Job.make("run", STUDY, "b", "dem", test, "smoke") for test in ("indentation", "linear_cut")]
+        _, stats = batch.run_batch(jobs, client=client, progress=True, label="progress test")
+        deadline = time.monotonic() + 10
+        while sum(1 for m in seen if m.get("finished")) < 3 and time.monotonic() < deadline:
+            time.sleep(0.1)
+    assert stats["runs"] == 2 and stats["calibrations"] == 1
+    jobs_seen = {m["job"] for m in seen}
+    assert len(jobs_seen) == 3                          # the calibration and the two runs
+    steps = [m for m in seen if "step" in m]
+    assert {m["label"] for m in steps} == {"dem linear_cut b smoke"}     # the stand-in's cut reports, its indentation not
+    assert all(m["step"] <= m["total"] for m in steps if m["total"])
+    assert {m["job"] for m in seen if m.get("finished")} == jobs_seen

@@ -214,12 +214,14 @@ def test_bad_thread_count_is_one_line(tmp_path):
         f"rockcut: error: NUMBA_NUM_THREADS='0': expected an integer in [1, {os.cpu_count()}] (this machine's cores)")
 
 
-@pytest.mark.parametrize("args,word", [(["--methods", "dem,xyz"], "--method 'xyz'"), (["--seed", "-1"], "--seed")])
+@pytest.mark.parametrize("args,word", [(["--methods", "dem,xyz"], "--methods 'dem,xyz'"), (["--seed", "-1"], "--seed"),
+                                       (["--layers", "q"], "'q'"), (["--fidelity", "fine"], "--fidelity")])
 def test_case_script_bad_arguments_are_one_line(tmp_path, args, word):
-    r = subprocess.run([sys.executable, str(STUDY / "layer_b.py"), *args, "--out", str(tmp_path)], cwd=ROOT,
+    r = subprocess.run([sys.executable, str(STUDY / "walkthrough.py"), *args, "--out", str(tmp_path / "out")], cwd=ROOT,
                        capture_output=True, text=True, timeout=120)
-    assert r.returncode != 0 and "Traceback" not in r.stderr and word in r.stderr
+    assert r.returncode != 0 and "Traceback" not in r.stderr and word in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()                 # refused before any work
 
 
 # ------------------------------------------------------------------ fuzz: a named error, never a traceback

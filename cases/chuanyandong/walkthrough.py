@@ -4,13 +4,15 @@ Reads top to bottom: load the study, calibrate and run both tests with each meth
 cached by input hash), reconcile each run with the lab and the paper, classify by Table 6, plot.
 
     python cases/chuanyandong/walkthrough.py [--layers b|all|b,a] [--fidelity smoke|coarse|paper]
-                                             [--methods fem,dem] [--out DIR] [--scheduler ADDRESS] [--workers N]
+                                             [--methods fem,dem] [--seed N] [--out DIR]
+                                             [--scheduler ADDRESS] [--workers N]
 
 `smoke` proves the pipeline in minutes; physics needs `coarse` (the default) or `paper`. The whole report,
 with renders and the reconciliation's causes, is `rockcut report cases/chuanyandong`.
 """
 import argparse
 import math
+import sys
 from pathlib import Path
 
 from compare import figures, units
@@ -18,33 +20,43 @@ from compare.batch import Job, cache_dir, run_batch
 from compare.case import load_study
 from compare.classify import classify
 from compare.batch import connect
+from compare.errors import RockcutError
 from compare.report import parse_layers, parse_methods
 from compare.stats import describe
 
 HERE = Path(__file__).resolve().parent
 
 
+class OneLineParser(argparse.ArgumentParser):
+    def error(self, message):                      # a bad argument is one line, not usage plus a line
+        self.exit(2, f"walkthrough: error: {message}\n")
+
+
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = OneLineParser(description=__doc__.splitlines()[0])
     p.add_argument("--layers", default=None)
     p.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"))
     p.add_argument("--methods", default="fem,dem")
+    p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/walkthrough")
     p.add_argument("--scheduler", default=None)
     p.add_argument("--workers", type=int, default=None)
     args = p.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if args.seed < 0:
+        p.error(f"--seed {args.seed}: expected an integer >= 0")
 
     # 1. Load: the study's layers (Table 3), its indentation specimens (Table 4) and the tests' set-ups.
+    #    Every argument is checked here, before any work starts.
     study = load_study(HERE)
     layers = parse_layers(args.layers, study)
     methods = parse_methods(args.methods)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     print(f"{study.name}: layers {', '.join(layers)} at {args.fidelity} fidelity with {', '.join(methods)}")
 
     # 2. Calibrate and run: one job per layer, method and test. The batch calibrates each method to the
     #    layer's UCS, BTS and E first, then runs the tests on the calibrated material; results are cached.
-    jobs = [Job.make("run", HERE, layer, m, test, args.fidelity)
+    jobs = [Job.make("run", HERE, layer, m, test, args.fidelity, seed=args.seed)
             for layer in layers for m in methods for test in ("indentation", "linear_cut")]
     client = None if args.scheduler else connect(None, args.workers)
     try:
@@ -110,4 +122,7 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except RockcutError as exc:
+        sys.exit(f"walkthrough: error: {exc}")
