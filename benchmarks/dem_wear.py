@@ -1,7 +1,7 @@
 """Indentation F-max (largest force before the first chip) against the pick's tip radius (the wear
-mechanism), layer b at coarse fidelity, the study's set-up with mass scaling 16 (a real-density speed of
-2 m/s, inside the range where the indentation force is rate-free), over seeds. The calibration is compare's
-(the one cache: made once if missing).
+mechanism), layer b at coarse fidelity, the study's set-up with mass scaling 16 (the same motion as a
+real-density indentation at 4 x 0.5 = 2 m/s, demcut/README.md), over seeds. The calibration is compare's (the
+one cache: made once if missing).
 
     NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/dem_wear.py [seeds, e.g. 0-4 or 0,1,2]
 

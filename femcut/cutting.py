@@ -99,7 +99,8 @@ def _apply_mechanisms(sim, mech, elastic, size):
         info["joint_offset_m"] = j.plane_offset()
     if "confinement" in mech:
         forces = mech["confinement"].box_forces(d.points, d.conn)
-        info.update(confinement_.preload(sim, forces, max(size)))
+        done = None if sim.jlist.size else confinement_.preload_static(sim, forces, max(size))
+        info.update(done or confinement_.preload(sim, forces, max(size)))
     return info
 
 

@@ -133,14 +133,21 @@ class Simulation:
         self.dt = dt
         return samples[:rows]
 
-    # Elements are split into this many blocks per thread, handed out dynamically (chunk size 1): on a
-    # machine shared with other jobs a descheduled thread then holds up only its current block, not half
-    # of the step (with one block per thread, two threads ran 5x slower than one under a load of 15).
-    BLOCKS_PER_THREAD = 8
+    # Elements are split into N_BLOCKS blocks, whatever the thread count, handed out dynamically (chunk
+    # size 1):
+    # - each block sums its elements' forces into its own copy of the nodal array, so the block partition
+    #   sets the order of the floating-point sums. With the partition tied to the thread count, a jointed
+    #   smoke UCS gave 1.117 x Jaeger on 1 thread and 1.165 on 2 (symmetric joint elements break their ties
+    #   by round-off); with a fixed partition the result is the same to the last bit on 1 to N_BLOCKS
+    #   threads, so a batch worker on 1 thread and `rockcut run` on all cores agree.
+    # - on a machine shared with other jobs, a descheduled thread holds up only its current block (with
+    #   one block per thread, two threads ran 5x slower than one under a load of 15).
+    # - 16 blocks on 1 thread cost 2.5 % more per step than 1 block (97,200 tets, coarse indentation).
+    N_BLOCKS = 16
 
     def _buffers(self):
         t = max(1, numba.get_num_threads())
-        n = 1 if t == 1 else t * self.BLOCKS_PER_THREAD
+        n = max(self.N_BLOCKS, t)          # more threads than blocks: one block each (the sums then differ)
         if self.buf.shape[0] != n:
             self.buf = np.zeros((n, self.disc.n_nodes, 3))
         return self.buf

@@ -9,15 +9,25 @@ specimen under it takes the exact homogeneous stress). The forces are computed o
 mesh (small strains) and stay on a node while it belongs to a live element; the fixed base takes the part
 that falls on its prescribed nodes.
 
-The pressure is applied before the pick touches: `preload` ramps it up over `RAMP_TRANSITS` P-wave
-transits of the specimen's largest dimension with strong local damping, holds it for `HOLD_TRANSITS`,
-then the damping of the run is restored and the run starts from that pre-stressed state (its clock and
-pick travel from zero, so the pick's own velocity ramp is unchanged).
+The pressure is applied before the pick touches, in one of two ways:
+- `preload_static` (box specimens without joints, whose fixed base removes every rigid motion): the
+  linear-elastic equilibrium K u = f is solved once, K assembled from the kernels' own element gradients
+  and volumes, so that the explicit step starts in equilibrium to the solver's tolerance; then a damped
+  hold of one transit at a time confirms it and lets any element the elastic state overloads (where the
+  fixed base meets the pressed sides) damage and settle, until a transit adds less than `DAMAGE_SETTLED`
+  of it (at most `HOLD_TRANSITS`). The kinetic energy at its end and the damaged elements are reported.
+- `preload` (jointed specimens, whose joint elements are not linear, and the triaxial cylinder, held
+  only at one base node): the pressure is ramped up over `RAMP_TRANSITS` P-wave transits of the
+  specimen's largest dimension with strong local damping and held for `HOLD_TRANSITS`.
+Either way the damping of the run is then restored and the run starts from that pre-stressed state (its
+clock and pick travel from zero, so the pick's own velocity ramp is unchanged). The static path costs a
+sparse solve instead of about 18 transits of explicit steps, which was 30 % of a coarse indentation.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 
@@ -27,6 +37,9 @@ RAMP_TRANSITS = 12.0     # smooth ramp: the dynamic overshoot of a ramp over man
 HOLD_TRANSITS = 6.0      # then held, damped, until the specimen is at rest under it
 PRELOAD_DAMPING = 0.7    # Cundall local damping during the preload (the virtual tests' value)
 PRELOAD_CHUNKS = 40      # the ramp is applied in this many equal load steps (one compiled call each)
+STATIC_HOLD_TRANSITS = 1.0   # after the static solve: the explicit step's check that it is in equilibrium
+STATIC_RTOL = 1e-9       # relative residual of the static solve
+DAMAGE_SETTLED = 0.01    # the static path's hold ends when a transit adds less than this fraction of damage
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,6 +94,90 @@ def pressure_forces(n_nodes, tri, normal, area, pressure) -> np.ndarray:
     return f
 
 
+def elastic_stiffness(disc, lam: float, mu: float):
+    """The P1 small-strain stiffness (3 Nn x 3 Nn, CSR; dof 3 n + i) from the element gradients and volumes
+    the explicit kernels use: K_ai,bj = V (lam dN_a/dx_i dN_b/dx_j + mu (dN_a/dx_j dN_b/dx_i + delta_ij
+    grad N_a . grad N_b)), so K u is the kernels' internal force of an undamaged mesh."""
+    from scipy.sparse import coo_matrix
+    g, vol, conn = disc.grad, disc.vol, disc.conn
+    gg = np.einsum("eai,ebj->eaibj", g, g)                       # dN_a/dx_i dN_b/dx_j
+    dot = np.einsum("eai,ebi->eab", g, g)
+    ke = lam * gg + mu * gg.transpose(0, 1, 4, 3, 2)
+    ke += mu * dot[:, :, None, :, None] * np.eye(3)[None, None, :, None, :]
+    ke *= vol[:, None, None, None, None]
+    dof = (3 * conn[:, :, None] + np.arange(3)[None, None, :]).reshape(len(conn), 12)
+    rows = np.repeat(dof, 12, axis=1).ravel()
+    cols = np.tile(dof, (1, 12)).ravel()
+    n = 3 * disc.points.shape[0]
+    return coo_matrix((ke.reshape(len(conn), 144).ravel(), (rows, cols)), shape=(n, n)).tocsr()
+
+
+def preload_static(sim, forces: np.ndarray, length: float) -> dict | None:
+    """Solve the confined elastic state and start `sim` from it; None (sim untouched) if there is a
+    prescribed motion or the solve does not converge, and the caller ramps instead."""
+    from scipy.sparse.linalg import cg, spsolve
+    from ..material import P_LAMBDA, P_MU
+    t0 = time.perf_counter()
+    k = elastic_stiffness(sim.disc, float(sim.prm[P_LAMBDA]), float(sim.prm[P_MU]))
+    free = np.nonzero(sim.presc.reshape(-1) == 0)[0]
+    if np.any(sim.vpresc.reshape(-1)[sim.presc.reshape(-1) != 0] != 0.0):
+        return None                                          # a prescribed motion: not a static problem
+    kff = k[free][:, free]
+    f = forces.reshape(-1)[free]
+    scale = np.sqrt(kff.diagonal())
+    # symmetric Jacobi scaling, then conjugate gradients; a direct solve if CG stalls
+    a = kff.multiply(1.0 / scale[:, None]).multiply(1.0 / scale[None, :]).tocsr()
+    y, info = cg(a, f / scale, rtol=STATIC_RTOL, maxiter=20 * len(free))
+    x = y / scale
+    if info != 0 or not np.all(np.isfinite(x)):
+        x = spsolve(kff.tocsc(), f)
+    residual = float(np.linalg.norm(kff @ x - f) / max(np.linalg.norm(f), 1e-300))
+    solve_s = time.perf_counter() - t0
+    state = (sim.u.copy(), sim.v.copy(), sim.kt.copy(), sim.kc.copy(), sim.dmt.copy(), sim.dmc.copy(),
+             sim.steps, sim.acc.copy())
+    u = np.zeros(sim.u.size)
+    u[free] = x
+    sim.u[:] = u.reshape(-1, 3)
+    sim.v[:] = 0.0
+    damping, pick_on = sim.damping, sim.pick_on
+    sim.damping, sim.pick_on = PRELOAD_DAMPING, False
+    pick_v = sim.pick_v.copy()
+    sim.pick_v[:] = 0.0
+    sim.set_external_forces(forces)
+    if residual > 1e-6:
+        sim.u[:], sim.v[:], sim.kt[:], sim.kc[:], sim.dmt[:], sim.dmc[:], sim.steps, sim.acc[:] = state
+        sim.set_external_forces(np.zeros_like(forces))
+        sim.damping, sim.pick_on = damping, pick_on
+        sim.pick_v[:] = pick_v
+        return None
+    transit = max(1, int(math.ceil(STATIC_HOLD_TRANSITS * length / sim.wave_speed / sim.stable_dt())))
+    steps0 = sim.steps
+    # The elastic state can exceed the strength where the fixed base meets the pressed sides (the box's
+    # base corners, far from the pick): those elements damage in the first transit, and the hold goes on,
+    # a transit at a time, until a transit adds less than DAMAGE_SETTLED of it (at most HOLD_TRANSITS).
+    damage = 0.0
+    for _ in range(int(HOLD_TRANSITS)):
+        sim.run_chunk(transit, transit)
+        now = float(sim.dmt.sum() + sim.dmc.sum())
+        if now <= damage * (1.0 + DAMAGE_SETTLED):
+            break
+        damage = now
+    ke = 0.5 * float(np.sum(sim.mass[:, None] * sim.v ** 2))
+    sim.damping, sim.pick_on = damping, pick_on
+    sim.pick_v[:] = pick_v
+    _restart_clock(sim)
+    return {"preload": "static", "preload_steps": int(sim.steps - steps0), "preload_kinetic_energy_j": ke,
+            "preload_residual": residual, "preload_solve_s": solve_s,
+            "preload_damaged_elements": int(np.count_nonzero((sim.dmt > 0) | (sim.dmc > 0))),
+            "confining_force_n": float(np.abs(forces).sum(axis=0).max())}
+
+
+def _restart_clock(sim):
+    from ..explicit import ACC_T, ACC_TRAVEL   # late import: explicit imports the joints kernel from here
+    sim.acc[ACC_T] = 0.0
+    sim.acc[ACC_TRAVEL] = 0.0
+
+
 def preload(sim, forces: np.ndarray, length: float) -> dict:
     """Ramp the nodal forces up on `sim` (pick contact off), hold them, and hand back the state.
 
@@ -104,8 +201,6 @@ def preload(sim, forces: np.ndarray, length: float) -> dict:
     ke = 0.5 * float(np.sum(sim.mass[:, None] * sim.v ** 2))
     sim.damping, sim.pick_on = damping, pick_on
     sim.pick_v[:] = pick_v
-    from ..explicit import ACC_T, ACC_TRAVEL   # late import: explicit imports the joints kernel from here
-    sim.acc[ACC_T] = 0.0
-    sim.acc[ACC_TRAVEL] = 0.0
-    return {"preload_steps": int(sim.steps - steps0), "preload_kinetic_energy_j": ke,
+    _restart_clock(sim)
+    return {"preload": "ramp", "preload_steps": int(sim.steps - steps0), "preload_kinetic_energy_j": ke,
             "confining_force_n": float(np.abs(forces).sum(axis=0).max())}

@@ -1,0 +1,60 @@
+"""rockcut diagnose on data made by femcut itself (not the stand-in), one hidden mechanism at a time, at smoke
+fidelity: 24 rows of layer b, 12 % lognormal noise, the two never-seen distractor columns and a known condition
+that varies with no effect (tests/test_compare_diagnose.py `make_dataset`). The truth and the diagnosis use
+separate run caches (the diagnosis re-runs everything it predicts) and share the calibration.
+
+Moisture is the CI test (tests/test_compare_diagnose_cli.py, the whole command). These are slow: about 15-25
+femcut smoke runs each, 5-10 min on 2 cores.
+
+    NUMBA_NUM_THREADS=1 .venv/bin/python -m pytest -m slow -s tests/test_compare_diagnose_femcut_slow.py
+"""
+import shutil
+
+import pytest
+
+from compare.diagnose import diagnose
+
+from conftest import STUDY
+from test_compare_diagnose import make_dataset
+
+# theta hidden in the data, per mechanism (None: confinement has no parameter, the fit is a force scale)
+HIDDEN = {"confinement": None, "joints": 15.0, "wear": 1.0, "rate": 0.1}
+COLUMN = {"confinement": "confining_stress_mpa", "joints": "joint_spacing_mm", "wear": "tip_radius_mm",
+          "rate": "loading_rate_mm_s"}
+
+
+@pytest.fixture(scope="module")
+def cluster_client():
+    from distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
+    with Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mechanism", list(HIDDEN))
+def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, cluster_client):
+    theta = HIDDEN[mechanism]
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "truth-cache"))
+    data = make_dataset(tmp_path / "measured.csv", mechanism, theta, layers=("b",), rows_per_layer=24, seed=3,
+                        client=cluster_client, method="fem", fidelity="smoke")
+    shutil.copytree(tmp_path / "truth-cache" / "calibrations", tmp_path / "diag-cache" / "calibrations")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))
+    rep = diagnose(STUDY, data, "fem", "smoke", tmp_path / "out", client=cluster_client, progress=False, seed=3,
+                   log=lambda *a: None)
+    screen = {s["covariate"]: s for s in rep["screen"]}
+    col = screen.get(COLUMN[mechanism], {})
+    c = rep["cause"]
+    print(f"\n{mechanism} (theta {theta}): verdict: {rep['verdict']}\n  {COLUMN[mechanism]}: effect "
+          f"{col.get('effect')} ci95 {col.get('ci95')} p_adjusted {col.get('p_adjusted')}; cause "
+          f"{None if c is None else (c['covariate'], c['mechanism'], c['theta'], c['theta_ci95'])}; gain "
+          f"{rep['gain']} p {rep['gain_p']}; runs {rep['runs']}; {rep['wall_s']:.0f} s")
+    assert c is not None and c["covariate"] == COLUMN[mechanism] and c["mechanism"] == mechanism, rep["verdict"]
+    if theta is None:
+        lo, hi = rep["extension"]["scale"]["ci95"]
+        assert lo <= 1.0 <= hi
+    else:
+        assert c["theta_ci95"][0] <= theta <= c["theta_ci95"][1], c
+    assert rep["gain"] > 0 and rep["gain_p"] < 0.05
