@@ -109,6 +109,50 @@ def elastic_element(e, u, kconn, kgrad, vol, lam, mu, res):
                      lam * tr + 2.0 * mu * h22, mu * (h01 + h10), mu * (h02 + h20), mu * (h12 + h21), res)
 
 
+@njit(cache=True, fastmath=FM)
+def elastic_matvec(u, kconn, kgrad, vol, lam, mu, out):
+    """out = K u, the internal force of the undamaged mesh: the operator of the static confining preload
+    (mechanisms/confinement.py), from the same element routine as the --elastic runs."""
+    out[:] = 0.0
+    for e in range(kconn.shape[0]):
+        elastic_element(e, u, kconn, kgrad, vol, lam, mu, out)
+    for n in range(out.shape[0]):
+        out[n, 0] = -out[n, 0]
+        out[n, 1] = -out[n, 1]
+        out[n, 2] = -out[n, 2]
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, dmt, dmc):
+    """(slow, |H|^2, elastic stress s00, s11, s22, s01, s02, s12) of element e from its displacement gradient.
+
+    slow is False when the element is undamaged, far from the strain limit and from inversion, and its stress
+    bounds stay below both damage histories: then the damage update would change nothing and the stress is
+    the elastic one (the bounds are those of `update_stress`, compared squared, without square roots)."""
+    lam, mu = prm[P_LAMBDA], prm[P_MU]
+    tr = h00 + h11 + h22
+    s00 = lam * tr + 2.0 * mu * h00
+    s11 = lam * tr + 2.0 * mu * h11
+    s22 = lam * tr + 2.0 * mu * h22
+    s01 = mu * (h01 + h10)
+    s02 = mu * (h02 + h20)
+    s12 = mu * (h12 + h21)
+    hf2 = (h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12
+           + h20 * h20 + h21 * h21 + h22 * h22)
+    slow = hf2 >= SAFE_H2 or dmt[e] != 0.0 or dmc[e] != 0.0
+    if not slow:
+        # s_1 <= p + sqrt(2/3) |dev s| and m(s_-) <= |s| / (1 - sqrt(3) a): see update_stress
+        p = tr * (lam + 2.0 * mu / 3.0)
+        d00, d11, d22 = s00 - p, s11 - p, s22 - p
+        sh2 = s01 * s01 + s02 * s02 + s12 * s12
+        dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
+        norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
+        tt = kt[e] * prm[P_E] - p
+        tc = kc[e] * prm[P_E] * (1.0 - SQRT3 * prm[P_DP_A])
+        slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
+    return slow, hf2, s00, s11, s22, s01, s02, s12
+
+
 @njit(inline="always", cache=True, fastmath=FM)
 def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
     """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e, damage on
@@ -123,30 +167,10 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     damage update (eigenvalues, softening, stress split) runs only where something can change, with the
     same bounds `update_stress` uses (compared squared, without square roots)."""
     h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
-    lam, mu = prm[P_LAMBDA], prm[P_MU]
-    tr = h00 + h11 + h22
-    s00 = lam * tr + 2.0 * mu * h00
-    s11 = lam * tr + 2.0 * mu * h11
-    s22 = lam * tr + 2.0 * mu * h22
-    s01 = mu * (h01 + h10)
-    s02 = mu * (h02 + h20)
-    s12 = mu * (h12 + h21)
+    slow, hf2, s00, s11, s22, s01, s02, s12 = elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm,
+                                                            kt, kc, dmt, dmc)
     nt = 0
     ns = 0
-    young = prm[P_E]
-    hf2 = (h00 * h00 + h01 * h01 + h02 * h02 + h10 * h10 + h11 * h11 + h12 * h12
-           + h20 * h20 + h21 * h21 + h22 * h22)
-    slow = hf2 >= SAFE_H2 or dmt[e] != 0.0 or dmc[e] != 0.0
-    if not slow:
-        # s_1 <= p + sqrt(2/3) |dev s| and m(s_-) <= |s| / (1 - sqrt(3) a): see update_stress
-        p = tr * (lam + 2.0 * mu / 3.0)
-        d00, d11, d22 = s00 - p, s11 - p, s22 - p
-        sh2 = s01 * s01 + s02 * s02 + s12 * s12
-        dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
-        norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
-        tt = kt[e] * young - p
-        tc = kc[e] * young * (1.0 - SQRT3 * prm[P_DP_A])
-        slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
     if slow:
         eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
         cr0 = crack[e]
@@ -248,8 +272,15 @@ def joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, d
             if alive[e] != 1:
                 continue
             h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
-            eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-            st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+            # the stress the element loop used: the elastic one on its fast path (most joint elements, away
+            # from the pick), else the damage update's again
+            slow, _, s00, s11, s22, s01, s02, s12 = elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22,
+                                                                 prm, kt, kc, dmt, dmc)
+            if slow:
+                eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
+                st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+            else:
+                st = (s00, s11, s22, s01, s02, s12)
             cr0 = crack[e]
             sc = joint_cap(e, st[0], st[1], st[2], st[3], st[4], st[5], jn, prm[P_J_TAN], prm[P_J_COH], crack)
             cr1 = crack[e]

@@ -11,8 +11,9 @@ that falls on its prescribed nodes.
 
 The pressure is applied before the pick touches, in one of two ways:
 - `preload_static` (box specimens without joints, whose fixed base removes every rigid motion): the
-  linear-elastic equilibrium K u = f is solved once, K assembled from the kernels' own element gradients
-  and volumes, so that the explicit step starts in equilibrium to the solver's tolerance; then a damped
+  linear-elastic equilibrium K u = f is solved once by Jacobi-preconditioned conjugate gradients, K u
+  computed matrix-free by the kernels' own element routine, so that the explicit step starts in
+  equilibrium to the solver's tolerance; then a damped
   hold of one transit at a time confirms it and lets any element the elastic state overloads (where the
   fixed base meets the pressed sides) damage and settle, until a transit adds less than `DAMAGE_SETTLED`
   of it (at most `HOLD_TRANSITS`). The kinetic energy at its end and the damaged elements are reported.
@@ -38,7 +39,7 @@ HOLD_TRANSITS = 6.0      # then held, damped, until the specimen is at rest unde
 PRELOAD_DAMPING = 0.7    # Cundall local damping during the preload (the virtual tests' value)
 PRELOAD_CHUNKS = 40      # the ramp is applied in this many equal load steps (one compiled call each)
 STATIC_HOLD_TRANSITS = 1.0   # after the static solve: the explicit step's check that it is in equilibrium
-STATIC_RTOL = 1e-9       # relative residual of the static solve
+STATIC_RTOL = 1e-7       # relative residual of the static solve (the hold then settles what is left)
 DAMAGE_SETTLED = 0.01    # the static path's hold ends when a transit adds less than this fraction of damage
 
 
@@ -94,47 +95,46 @@ def pressure_forces(n_nodes, tri, normal, area, pressure) -> np.ndarray:
     return f
 
 
-def elastic_stiffness(disc, lam: float, mu: float):
-    """The P1 small-strain stiffness (3 Nn x 3 Nn, CSR; dof 3 n + i) from the element gradients and volumes
-    the explicit kernels use: K_ai,bj = V (lam dN_a/dx_i dN_b/dx_j + mu (dN_a/dx_j dN_b/dx_i + delta_ij
-    grad N_a . grad N_b)), so K u is the kernels' internal force of an undamaged mesh."""
-    from scipy.sparse import coo_matrix
-    g, vol, conn = disc.grad, disc.vol, disc.conn
-    gg = np.einsum("eai,ebj->eaibj", g, g)                       # dN_a/dx_i dN_b/dx_j
-    dot = np.einsum("eai,ebi->eab", g, g)
-    ke = lam * gg + mu * gg.transpose(0, 1, 4, 3, 2)
-    ke += mu * dot[:, :, None, :, None] * np.eye(3)[None, None, :, None, :]
-    ke *= vol[:, None, None, None, None]
-    dof = (3 * conn[:, :, None] + np.arange(3)[None, None, :]).reshape(len(conn), 12)
-    rows = np.repeat(dof, 12, axis=1).ravel()
-    cols = np.tile(dof, (1, 12)).ravel()
-    n = 3 * disc.points.shape[0]
-    return coo_matrix((ke.reshape(len(conn), 144).ravel(), (rows, cols)), shape=(n, n)).tocsr()
+def stiffness_diagonal(disc, lam: float, mu: float) -> np.ndarray:
+    """The diagonal of the P1 small-strain stiffness (Nn, 3): K_ai,ai = V (lam + mu) (dN_a/dx_i)^2
+    + V mu |grad N_a|^2, summed over the elements (the Jacobi preconditioner of the static preload)."""
+    g, vol = disc.grad, disc.vol
+    g2 = g * g
+    per = vol[:, None, None] * ((lam + mu) * g2 + mu * g2.sum(axis=2, keepdims=True))
+    out = np.zeros((disc.points.shape[0], 3))
+    np.add.at(out, disc.conn, per)
+    return out
 
 
 def preload_static(sim, forces: np.ndarray, length: float) -> dict | None:
     """Solve the confined elastic state and start `sim` from it; None (sim untouched) if there is a
     prescribed motion or the solve does not converge, and the caller ramps instead."""
-    from scipy.sparse.linalg import cg, spsolve
+    from scipy.sparse.linalg import LinearOperator, cg
+    from ..explicit import elastic_matvec
     from ..material import P_LAMBDA, P_MU
     t0 = time.perf_counter()
-    k = elastic_stiffness(sim.disc, float(sim.prm[P_LAMBDA]), float(sim.prm[P_MU]))
-    free = np.nonzero(sim.presc.reshape(-1) == 0)[0]
-    if np.any(sim.vpresc.reshape(-1)[sim.presc.reshape(-1) != 0] != 0.0):
+    d = sim.disc
+    lam, mu = float(sim.prm[P_LAMBDA]), float(sim.prm[P_MU])
+    fixed = sim.presc.reshape(-1) != 0
+    if np.any(sim.vpresc.reshape(-1)[fixed] != 0.0):
         return None                                          # a prescribed motion: not a static problem
-    kff = k[free][:, free]
+    free = np.nonzero(~fixed)[0]
+    full = np.zeros(sim.u.size)
+    out = np.zeros_like(sim.u)
+
+    def k_free(x):                                           # K restricted to the free dofs, matrix-free
+        full[free] = x
+        elastic_matvec(full.reshape(-1, 3), d.kconn, d.kgrad, d.vol, lam, mu, out)
+        return out.reshape(-1)[free].copy()
+    op = LinearOperator((free.size, free.size), matvec=k_free, dtype=float)
+    inv_diag = 1.0 / stiffness_diagonal(d, lam, mu).reshape(-1)[free]
+    jacobi = LinearOperator((free.size, free.size), matvec=lambda r: inv_diag * r, dtype=float)
     f = forces.reshape(-1)[free]
-    scale = np.sqrt(kff.diagonal())
-    # symmetric Jacobi scaling, then conjugate gradients; a direct solve if CG stalls
-    a = kff.multiply(1.0 / scale[:, None]).multiply(1.0 / scale[None, :]).tocsr()
-    y, info = cg(a, f / scale, rtol=STATIC_RTOL, maxiter=20 * len(free))
-    x = y / scale
-    if info != 0 or not np.all(np.isfinite(x)):
-        x = spsolve(kff.tocsc(), f)
-    residual = float(np.linalg.norm(kff @ x - f) / max(np.linalg.norm(f), 1e-300))
+    x, info = cg(op, f, rtol=STATIC_RTOL, maxiter=10 * free.size, M=jacobi)
+    residual = float(np.linalg.norm(k_free(x) - f) / max(np.linalg.norm(f), 1e-300)) if info == 0 else math.inf
     solve_s = time.perf_counter() - t0
-    state = (sim.u.copy(), sim.v.copy(), sim.kt.copy(), sim.kc.copy(), sim.dmt.copy(), sim.dmc.copy(),
-             sim.steps, sim.acc.copy())
+    if not (residual <= 10 * STATIC_RTOL and np.all(np.isfinite(x))):
+        return None
     u = np.zeros(sim.u.size)
     u[free] = x
     sim.u[:] = u.reshape(-1, 3)
@@ -144,12 +144,6 @@ def preload_static(sim, forces: np.ndarray, length: float) -> dict | None:
     pick_v = sim.pick_v.copy()
     sim.pick_v[:] = 0.0
     sim.set_external_forces(forces)
-    if residual > 1e-6:
-        sim.u[:], sim.v[:], sim.kt[:], sim.kc[:], sim.dmt[:], sim.dmc[:], sim.steps, sim.acc[:] = state
-        sim.set_external_forces(np.zeros_like(forces))
-        sim.damping, sim.pick_on = damping, pick_on
-        sim.pick_v[:] = pick_v
-        return None
     transit = max(1, int(math.ceil(STATIC_HOLD_TRANSITS * length / sim.wave_speed / sim.stable_dt())))
     steps0 = sim.steps
     # The elastic state can exceed the strength where the fixed base meets the pressed sides (the box's
