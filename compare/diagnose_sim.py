@@ -8,6 +8,10 @@ emulator that carries them to every row.
   they are few, else levels spread over their range) x a theta grid fixed in advance per mechanism
   (THETA_GRID), at the first seed. The grid does not depend on which rows are in a fold, so the
   cross-validation and the gain's permutations reuse it without a run.
+- A mechanism whose geometry the run's seed draws (joints: where the planes fall) is simulated at
+  POSITIONS seeds per grid point, each against the baseline at the same seed, and the grid holds the mean of
+  log F over them: the measured rows come from specimens whose joints fall where they fall, so what the
+  data can show is the effect of the spacing averaged over positions, not one position's.
 - Emulator: log F interpolated in theta, then in the feature: shape-preserving piecewise cubic (PCHIP) through
   3 or more points, linear through 2. The mechanism's effect on a row
   is delta = log F(theta, feature) - log F(baseline, first seed): a common-random-numbers ratio that holds the
@@ -16,6 +20,7 @@ emulator that carries them to every row.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -29,6 +34,8 @@ from .inputs import MECHANISMS, SATURATION
 THETA_GRID = {"confinement": (None,), "moisture": (0.0, 1.5, 3.0), "joints": (0.0, 30.0, 60.0),
               "wear": (0.0, 1.0, 3.0, 10.0), "rate": (0.0, 0.15, 0.3)}
 GRID_RUNS_PER_LAYER = 12         # levels x thetas at most, per layer
+POSITIONAL = {"joints"}          # mechanisms whose geometry the seed draws
+POSITIONS = 4                    # seeds (joint positions) per grid point of a positional mechanism
 FINE = 241                       # theta values the emulator is evaluated at for the fit
 
 
@@ -152,14 +159,27 @@ class Simulator:
                 for j, th in enumerate(thetas):
                     jobs.append(self._job(lay, self.seed, cond, {mech: th}))
                     where.append((lay, k, j))
-        f = self.run(jobs, "extension")
+        seeds = self.grid_seeds(mech)
+        jobs = [dataclasses.replace(j, seed=s) for j in jobs for s in seeds]
+        base_jobs = [self._job(lay, s) for lay in per_layer for s in seeds[1:]]   # the first seed's is `base`
+        f = np.array(self.run(jobs + base_jobs, "extension"))
+        base_f = f[len(jobs):].reshape(len(per_layer), len(seeds) - 1)
+        f = f[:len(jobs)].reshape(-1, len(seeds))
+        # each seed's run against the baseline at the same seed, averaged in log: log_f holds the first
+        # seed's baseline plus the mean paired effect, so that delta = log_f - base_log is that mean
+        pair = {lay: np.concatenate([[base[lay]["log_first_seed"]], np.log(base_f[i])])
+                for i, lay in enumerate(per_layer)}
         for lay, g in per_layer.items():
             g["log_f"] = np.full((len(g["nodes"]), len(thetas)), math.nan)
+            g["seeds"], g["pair"] = seeds, pair[lay]
         for (lay, k, j), v in zip(where, f):
-            per_layer[lay]["log_f"][k, j] = math.log(v)
+            per_layer[lay]["log_f"][k, j] = pair[lay][0] + float(np.mean(np.log(v) - pair[lay]))
         grid = Grid(col, mech, per_layer, {lay: b["log_first_seed"] for lay, b in base.items()})
         self.grids[col.name] = grid
         return grid
+
+    def grid_seeds(self, mechanism):
+        return [self.seed + i for i in range(POSITIONS if mechanism in POSITIONAL else 1)]
 
     def check(self, grid, theta, specimens, n=2):
         """A few runs at the fitted theta: the emulator's error there (log F simulated - interpolated)."""
@@ -179,14 +199,17 @@ class Simulator:
         if th is None and not off_node:
             return []                                   # no theta and every level simulated: nothing to check
         self._rows = specimens
-        jobs = [self._job(lay, self.seed, self.node_conditions(col, g["rows"], x), {grid.mechanism: th})
-                for x in picks]
-        f = self.run(jobs, "check")
+        seeds = g.get("seeds", [self.seed])
+        jobs = [self._job(lay, s, self.node_conditions(col, g["rows"], x), {grid.mechanism: th})
+                for x in picks for s in seeds]
+        f = np.array(self.run(jobs, "check")).reshape(len(picks), len(seeds))
+        pair = g.get("pair", np.array([grid.base_log[lay]]))
         out = []
         for x, v in zip(picks, f):
             emu = grid.base_log[lay] + grid.delta_at(lay, x, th)
-            out.append({"layer": lay, "feature": float(x), "theta": th, "simulated_kn": v,
-                        "emulated_kn": math.exp(emu), "log_error": math.log(v) - emu})
+            sim_log = grid.base_log[lay] + float(np.mean(np.log(v) - pair))    # the same position average
+            out.append({"layer": lay, "feature": float(x), "theta": th, "simulated_kn": math.exp(sim_log),
+                        "emulated_kn": math.exp(emu), "log_error": sim_log - emu, "seeds": len(seeds)})
         return out
 
 

@@ -36,9 +36,11 @@ BIAS = {"b": 1.15, "bD": 0.85, "a": 1.0}
 
 
 def make_dataset(path, mechanism, theta, *, layers=("b", "bD"), rows_per_layer=12, seed=1, client=None,
-                 method="dem", fidelity="smoke", known_distractor=True):
+                 method="dem", fidelity="smoke", known_distractor=True, run_seeds=(0,)):
     """Write a measured CSV whose forces the solver makes with `mechanism` on at `theta` (None: no effect).
-    `known_distractor`: also vary a known condition at random, with no effect (tip radius or confinement)."""
+    `known_distractor`: also vary a known condition at random, with no effect (tip radius or confinement).
+    `run_seeds`: the seeds the rows are run at (their packing, their joints' positions), cycled so that each level
+    meets several."""
     rng = np.random.default_rng(seed)
     column, levels = LEVELS[mechanism]
     rows = []
@@ -59,13 +61,15 @@ def make_dataset(path, mechanism, theta, *, layers=("b", "bD"), rows_per_layer=1
                 row["tip_radius_mm"] = float(rng.choice([0.5, 0.8]))
             if column is not None:
                 row[column] = levels[k % len(levels)]
+            # the seed steps on once per pass over the levels: each level meets several seeds
+            row["_seed"] = run_seeds[(k + k // len(levels)) % len(run_seeds)]
             rows.append(row)
     jobs = []
     for row in rows:
         cond = {} if column is None or row[column] is None else {column: row[column]}
         mech = {} if not cond else {mechanism: theta}
         jobs.append(batch.Job.make("run", STUDY, row["layer"], method, "indentation", fidelity, conditions=cond,
-                                   mechanisms=mech))
+                                   mechanisms=mech, seed=row["_seed"]))
     results, _ = batch.run_batch(jobs, client=client, progress=False)
     for row, res in zip(rows, results):
         f = res["result"]["fmax_kn"] * BIAS[row["layer"]] * math.exp(rng.normal(0.0, SIGMA))

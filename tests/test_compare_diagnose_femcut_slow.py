@@ -23,12 +23,12 @@ HIDDEN = {"confinement": None, "joints": 15.0, "wear": 1.0, "rate": 0.1}
 COLUMN = {"confinement": "confining_stress_mpa", "joints": "joint_spacing_mm", "wear": "tip_radius_mm",
           "rate": "loading_rate_mm_s"}
 # A joint changes an indentation only where a plane passes near the pick (9 mm from the free face, the chip
-# a few mm deep): the stand-in's spacings of 20-150 mm put a plane there by chance (femcut at smoke, spacing
-# effect -0.94 per unit of the feature, 95 % CI -4.2 to 2.3: no cause). These are spacings a 60 mm specimen
-# of a jointed layer holds. Measured 2026-12-18, this still fails: femcut's F-max is not monotone in the
-# spacing (0.545 kN intact; 0.514, 0.105, 0.309, 0.226, 0.199 at 20, 14, 9, 6, 4 mm), because with the plane
-# positions of one seed it is where a plane falls against the pick that matters, and the screen's feature is
-# monotone in the joint density (effect -3.3, 95 % CI -6.3 to -0.35, adjusted p 0.11: no cause).
+# a few mm deep), and where the planes fall is drawn from the run's seed. Each specimen of a jointed layer has
+# its joints where they are: the joint rows are made at six seeds (100-105, one position each, none of them a
+# seed the diagnosis simulates; the diagnosis averages its joint grid over its own four), at spacings a 60 mm
+# specimen holds (the stand-in's 20-150 mm put a plane near the pick only by chance). With one position for
+# every row (seed 0 for the truth and the diagnosis) femcut's F-max was not monotone in the spacing (0.545 kN
+# intact; 0.514, 0.105, 0.309, 0.226, 0.199 at 20, 14, 9, 6, 4 mm) and no cause was named (adjusted p 0.11).
 LEVELS = {"joints": ("joint_spacing_mm", [None, 4.0, 6.0, 9.0, 14.0, 20.0])}
 
 
@@ -49,8 +49,9 @@ def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, c
     if mechanism in LEVELS:
         monkeypatch.setitem(test_compare_diagnose.LEVELS, mechanism, LEVELS[mechanism])
     monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "truth-cache"))
+    run_seeds = tuple(range(100, 106)) if mechanism == "joints" else (0,)
     data = make_dataset(tmp_path / "measured.csv", mechanism, theta, layers=("b",), rows_per_layer=24, seed=3,
-                        client=cluster_client, method="fem", fidelity="smoke")
+                        client=cluster_client, method="fem", fidelity="smoke", run_seeds=run_seeds)
     shutil.copytree(tmp_path / "truth-cache" / "calibrations", tmp_path / "diag-cache" / "calibrations")
     monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))
     rep = diagnose(STUDY, data, "fem", "smoke", tmp_path / "out", client=cluster_client, progress=False, seed=3,
