@@ -70,3 +70,19 @@ def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, c
     else:
         assert c["theta_ci95"][0] <= theta <= c["theta_ci95"][1], c
     assert rep["gain"] > 0 and rep["gain_p"] < 0.05
+
+
+@pytest.mark.slow
+def test_femcut_data_with_nothing_hidden_gives_no_cause(tmp_path, monkeypatch, cluster_client):
+    """The same design with no mechanism on (the distractors still vary): no cause, and the smallest effect the
+    data could have revealed."""
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "truth-cache"))
+    data = make_dataset(tmp_path / "measured.csv", None, None, layers=("b",), rows_per_layer=24, seed=3,
+                        client=cluster_client, method="fem", fidelity="smoke")
+    shutil.copytree(tmp_path / "truth-cache" / "calibrations", tmp_path / "diag-cache" / "calibrations")
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "diag-cache"))
+    rep = diagnose(STUDY, data, "fem", "smoke", tmp_path / "out", client=cluster_client, progress=False, seed=3,
+                   log=lambda *a: None)
+    print(f"\nnothing hidden: verdict: {rep['verdict']}; runs {rep['runs']}; {rep['wall_s']:.0f} s")
+    assert rep["cause"] is None, rep["verdict"]
+    assert rep["detectable_effect"], rep["detectable_effect"]
