@@ -34,21 +34,32 @@ class reporting:
         return False
 
 
-class WorkerProgress:
+class _Throttled:
+    """The solvers' progress(step, total_steps, displacement, force, elapsed_s), acted on at most every every_s
+    seconds, and at the last step."""
+    every_s = 1.0
+    _last = -1e9
+    last_step = 0
+
+    def _due(self, step, total_steps):
+        self.last_step = step
+        now = time.monotonic()
+        if now - self._last < self.every_s and step < total_steps:
+            return False
+        self._last = now
+        return True
+
+
+class WorkerProgress(_Throttled):
     """Same call as ProgressPrinter; sends (job, label, step, total, elapsed) to the caller at most once a second."""
 
     def __init__(self, label, job, worker, every_s=1.0, upper_bound=False, lab=False):
         self.label, self.job, self.worker, self.every_s = label, job, worker, every_s
         self.lab, self.upper_bound = lab, upper_bound
-        self._last = -1e9
-        self.last_step = 0
 
     def __call__(self, step, total_steps, displacement, force, elapsed_s):
-        self.last_step = step
-        now = time.monotonic()
-        if now - self._last < self.every_s and step < total_steps:
+        if not self._due(step, total_steps):
             return
-        self._last = now
         self._send({"job": self.job, "label": self.label, "step": int(step),
                     "total": 0 if self.lab else int(total_steps), "elapsed_s": float(elapsed_s),
                     "upper_bound": self.upper_bound})
@@ -66,7 +77,7 @@ class WorkerProgress:
             pass
 
 
-class ProgressPrinter:
+class ProgressPrinter(_Throttled):
     """Callable matching the solvers' progress(step, total_steps, displacement, force, elapsed_s).
 
     On a terminal it rewrites one line; otherwise (logs, CI) it prints a line every `every_s` seconds.
@@ -82,15 +93,10 @@ class ProgressPrinter:
         self.stream = stream or sys.stderr
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.every_s = 0.25 if self.tty else every_s
-        self._last = -1e9
-        self.last_step = 0
 
     def __call__(self, step, total_steps, displacement, force, elapsed_s):
-        self.last_step = step
-        now = time.monotonic()
-        if now - self._last < self.every_s and step < total_steps:
+        if not self._due(step, total_steps):
             return
-        self._last = now
         if self.lab:
             line = (f"{self.label}: step {step}  strain {displacement:8.2e}  sigma1 {force / 1e6:7.2f} MPa  "
                     f"{elapsed_s:7.1f} s elapsed (runs until the peak has passed)")
