@@ -121,9 +121,10 @@ def test_single_joint_ucs_against_jaeger(layer_b):
 
 @pytest.mark.slow
 def test_brazilian_with_joint_along_loaded_diameter(layer_b):
-    # a joint (no tensile strength, no cohesion) along the loaded diameter: the disc has nothing to split,
-    # so Eq. 2's BTS falls to near zero; bound: under a quarter of the intact BTS (the two half-discs
-    # still carry load until their edges crush or bend, which the lab's split disc would not)
+    # a joint (no tensile strength, no cohesion) along the loaded diameter: the disc has nothing to split.
+    # Bound: under a quarter of the intact BTS. It is this project's, not the issue's (which gives none), and
+    # doubtful: the two half-discs still carry load until a corner crushes or a half splits. demcut gives
+    # 0.72 of intact (15 Dec), femcut 0.24: the methods disagree by 3x and there is no closed form yet.
     intact = virtual_test(layer_b, "bts", resolution=RES, fidelity=FID).peak
     D = 16 * RES            # SPECIMEN_DIAMETERS["coarse"][1]
     jd = virtual_test(layer_b, "bts", mechanisms=(Joints(1.0, dip_deg=90.0, strike_deg=0.0, offset=D / 2),),

@@ -103,8 +103,11 @@ def test_single_joint_ucs_follows_jaeger_within_15_percent():
 @pytest.mark.slow
 def test_brazilian_disc_with_a_joint_along_the_loaded_diameter_has_no_tensile_strength():
     """A joint along the loaded diameter (the plane x = 0 of the disc: dip 90, strike 0, offset 0) carries no
-    tension, so the Eq. 2 tensile strength must fall to near zero: below 10 % of the intact disc's (the issue
-    says "(near) zero"; 10 % is the bound written here)."""
+    tension, so the disc cannot split the way an intact one does. The bound, below 10 % of the intact disc's
+    Eq. 2 strength, is this project's reading of "nothing to split", not the issue's (it gives none), and it is
+    doubtful: the two half-discs, each pressed at the ends of its flat side, still carry load until a corner
+    crushes or a half splits. femcut gives 0.24 of intact (2026-12-18), demcut 0.72 (15 Dec): the two methods
+    disagree by 3x, and neither has a closed form to be held to. The test stays failing until one is derived."""
     intact = lab_test("bts").peak
     joint = Joints(spacing=10.0, dip_deg=90.0, strike_deg=0.0, friction_angle_deg=JOINT_FRICTION, offset=0.0)
     jointed = lab_test("bts", (joint,)).peak
