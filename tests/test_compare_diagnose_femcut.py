@@ -3,10 +3,10 @@ fidelity: 24 rows of layer b, 12 % lognormal noise, the two never-seen distracto
 that varies with no effect (tests/test_compare_diagnose.py `make_dataset`). The truth and the diagnosis use
 separate run caches (the diagnosis re-runs everything it predicts) and share the calibration.
 
-Moisture is the CI test (tests/test_compare_diagnose_cli.py, the whole command). These are slow: about 15-25
-femcut smoke runs each, 5-10 min on 2 cores.
+Moisture is tests/test_compare_diagnose_cli.py (the whole command). These run in CI too: 7-56 femcut smoke
+runs each, about 6 min for the five on 2 idle cores.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python -m pytest -m slow -s tests/test_compare_diagnose_femcut_slow.py
+    NUMBA_NUM_THREADS=1 .venv/bin/python -m pytest -s tests/test_compare_diagnose_femcut.py
 """
 import shutil
 
@@ -42,7 +42,6 @@ def cluster_client():
     cluster.close()
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("mechanism", list(HIDDEN))
 def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, cluster_client):
     theta = HIDDEN[mechanism]
@@ -72,7 +71,6 @@ def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, c
     assert rep["gain"] > 0 and rep["gain_p"] < 0.05
 
 
-@pytest.mark.slow
 def test_femcut_data_with_nothing_hidden_gives_no_cause(tmp_path, monkeypatch, cluster_client):
     """The same design with no mechanism on (the distractors still vary): no cause, and the smallest effect the
     data could have revealed."""
