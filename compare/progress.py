@@ -3,16 +3,20 @@ Dask worker, events that the caller's progress display turns into one bar per ru
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 TOPIC = "rockcut-progress"
-_worker_job = None      # (job id, worker) while batch.execute runs a job on a Dask worker
+# (job id, worker) while batch.execute runs a job on a Dask worker; per thread, because a worker with
+# several threads runs several jobs at once
+_worker_job = threading.local()
 
 
 def progress_for(label, **kw):
     """The progress callable a run gets: a printed line here, events to the caller on a worker."""
-    if _worker_job is not None:
-        return WorkerProgress(label, *_worker_job, **kw)
+    job = getattr(_worker_job, "value", None)
+    if job is not None:
+        return WorkerProgress(label, *job, **kw)
     return ProgressPrinter(label, **kw)
 
 
@@ -23,13 +27,12 @@ class reporting:
         self.job, self.worker = job, worker
 
     def __enter__(self):
-        global _worker_job
-        self._previous, _worker_job = _worker_job, (self.job, self.worker)
+        self._previous = getattr(_worker_job, "value", None)
+        _worker_job.value = (self.job, self.worker)
         return self
 
     def __exit__(self, *exc):
-        global _worker_job
-        _worker_job = self._previous
+        _worker_job.value = self._previous
         WorkerProgress(None, self.job, self.worker).finish()
         return False
 

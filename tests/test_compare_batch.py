@@ -74,11 +74,17 @@ def test_each_running_solver_reports_its_progress_to_the_caller(fake, client):
     seen = []
     with Client(client.scheduler.address, timeout=10) as observer:
         observer.subscribe_topic(TOPIC, lambda event: seen.append(event[1]))
+        # the subscription reaches the scheduler asynchronously: wait until a probe comes back through it
+        deadline = time.monotonic() + 10
+        while not any(m.get("probe") for m in seen) and time.monotonic() < deadline:
+            observer.log_event(TOPIC, {"probe": True})
+            time.sleep(0.1)
         jobs = [batch.Job.make("run", STUDY, "b", "dem", test, "smoke") for test in ("indentation", "linear_cut")]
         _, stats = batch.run_batch(jobs, client=client, progress=True, label="progress test")
         deadline = time.monotonic() + 10
         while sum(1 for m in seen if m.get("finished")) < 3 and time.monotonic() < deadline:
             time.sleep(0.1)
+    seen = [m for m in seen if not m.get("probe")]
     assert stats["runs"] == 2 and stats["calibrations"] == 1
     jobs_seen = {m["job"] for m in seen}
     assert len(jobs_seen) == 3                          # the calibration and the two runs

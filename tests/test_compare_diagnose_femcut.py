@@ -33,10 +33,13 @@ LEVELS = {"joints": ("joint_spacing_mm", [None, 4.0, 6.0, 9.0, 14.0, 20.0])}
 
 
 @pytest.fixture(scope="module")
-def cluster_client():
+def cluster_client(tmp_path_factory):
     from distributed import Client, LocalCluster
+    # a worker that calibrates also keeps the calibration in its own cache: a private one, so that nothing
+    # leaks into the session's cache that later tests start from
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
+                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+                                "ROCKCUT_CACHE": str(tmp_path_factory.mktemp("worker-cache"))})
     with Client(cluster) as c:
         yield c
     cluster.close()
