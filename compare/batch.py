@@ -227,8 +227,8 @@ def _run_jobs(client, todo, studies, progress, label):
         else:
             missing[ident] = dataclasses.replace(job, kind="calibrate")
     bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
+    pending, futures = {}, {}
     try:
-        pending = {}
         for ident, cal in missing.items():
             name = _dask_name("calibrate", cal, label)
             if bar:
@@ -246,7 +246,6 @@ def _run_jobs(client, todo, studies, progress, label):
             n_cal += 1
             if bar:
                 bar.advance()
-        futures = {}
         for key, job in todo.items():
             cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
             # a fresh dask key per submission (a retried job runs again), named after the batch
@@ -265,7 +264,7 @@ def _run_jobs(client, todo, studies, progress, label):
             if bar:
                 bar.advance()
     except KeyboardInterrupt:
-        for fut in list(locals().get("futures", {})) + list(locals().get("pending", {})):
+        for fut in [*futures, *pending]:
             fut.cancel()
         raise
     finally:

@@ -15,8 +15,8 @@ assumptions). Without it numba emits no FMA at all and the element loop is about
 Mechanisms (femcut/mechanisms/) enter `advance` through two packed arguments, and cost nothing without them:
 - `elem` = (band, jlist, jblk, jn): the crack band, the joint elements, the thread block of each, and the
   per-element joint normals (Ne, 4; zero rows off the joints). After the element loop, `joint_correction`
-  replaces the force of each live joint element by the one of its joint-capped stress (serial, joint
-  elements only; mechanisms/joints.py).
+  replaces the force of each live joint element by the one of its joint-capped stress (joint elements only,
+  in parallel by element block; mechanisms/joints.py).
 - `bc` = (presc, vpresc, fidx, fval): the prescribed dofs and velocities, and the nodes with a constant
   external force and that force (confinement), added into the force buffers before the integration.
 Both are applied outside the fastmath element and integration loops on purpose: with FMA contraction a

@@ -334,6 +334,25 @@ def test_joint_elements_are_the_ones_a_plane_passes_through():
                        [0.0, -0.5, math.cos(math.radians(30.0))])
 
 
+def test_a_result_does_not_depend_on_the_thread_count(rock):
+    """A jointed smoke UCS, where symmetric joint elements break their ties by round-off (so the order of the
+    force sums shows), gives the same peak to the last bit on 1 and 2 threads: the element blocks are fixed.
+    With blocks tied to the thread count it read 1.117 x Jaeger on 1 thread and 1.165 on 2."""
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs numba to have 2 threads")
+    j = Joints(spacing=10.0, dip_deg=45.0, friction_angle_deg=30.0, cohesion=1e6, offset=math.cos(math.pi / 4) * 0.05)
+    before = numba.get_num_threads()
+    peaks = []
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            peaks.append(virtual_test(rock, "ucs", mechanisms=(j,), resolution=2e-3, fidelity="smoke").peak)
+    finally:
+        numba.set_num_threads(before)
+    assert peaks[0] == peaks[1], peaks
+
+
 def test_smoke_ucs_with_a_joint_at_45_degrees_follows_jaeger(rock):
     """One joint through the centre at 45 deg to the axis, c_j 1 MPa, phi_j 30 deg: Jaeger's slip strength
     2 c_j / ((1 - tan phi_j) sin 90) = 4.73 MPa. At smoke the result is 1.165 x Jaeger; how the symmetric
