@@ -12,7 +12,8 @@ import math
 import numpy as np
 from numba import njit
 
-from . import laws
+from . import laws, timestep
+from .timestep import DT_SAFETY
 from .laws import (interaction_forces_serial, interaction_forces_parallel, interaction_energy, NPAR,
                    INTACT, BROKEN, CONTACT)
 from .walls import wall_forces, wall_energy
@@ -195,32 +196,9 @@ class Simulation:
         self.pos_build = self.pos.copy()
         self.n_rebuilds = getattr(self, "n_rebuilds", 0) + 1
 
-    def critical_dt(self, safety=0.25):
-        """dt = safety * min over bonds/contacts/walls of sqrt(m_eff / k), translational and
-        rotational (bending k = kn_b I, and shear springs acting at lever arm r)."""
-        par = self.par
-        r = self.rad; m = self.mass; I = self.inertia
-        Ec, kr, Eb, lam = par[laws.EC], par[laws.KRATIO], par[laws.EB], par[laws.LAMBDA]
-        # wall springs (2x pair stiffness) for every particle
-        kw = np.pi * r * Ec
-        t = np.sqrt(m / kw).min()
-        if len(self.ii):
-            i, j = self.ii, self.jj
-            L = r[i] + r[j]
-            rmin = np.minimum(r[i], r[j])
-            if int(par[laws.LAW]) == laws.LAW_JCFPM:
-                kn = 2 * Ec * r[i] * r[j] / L
-                Ib = np.zeros_like(kn)
-            else:
-                Rb = lam * rmin
-                kn = np.maximum(np.pi * Rb ** 2 * Eb / L, np.pi * rmin ** 2 * Ec / L)
-                Ib = 0.25 * np.pi * Rb ** 4 * Eb / L
-            meff = m[i] * m[j] / (m[i] + m[j])
-            Ieff = I[i] * I[j] / (I[i] + I[j])
-            t = min(t, np.sqrt(meff / kn).min())
-            krot = Ib + kn / kr * np.maximum(r[i], r[j]) ** 2
-            t = min(t, np.sqrt(Ieff / krot).min())
-        return safety * t
+    def critical_dt(self, safety=DT_SAFETY):
+        """safety x a bound on the largest stable step of the packing's stiffness (timestep.py)."""
+        return timestep.critical_dt(self, safety)
 
     # ---- running ------------------------------------------------------------------------------
     def _use_threads(self):

@@ -57,7 +57,7 @@ class IndentationSetup:
     grade_factor: float = 2.0          # particles grow to this multiple of the zone size away from it
     grade_length: float = 6e-3         # distance over which they grow
     mass_scaling: float = 1.0          # density multiplier (dt grows by its square root)
-    dt_safety: float = 0.25
+    dt_safety: float = 0.7           # fraction of the stable step's bound (timestep.py)
     record_every: int = 200            # steps per recorded sample (one compiled chunk)
     vtk_snapshots: int = 4
     # The test ends at the first chip, as in the lab (single cycle to first chip): a chip is a body
@@ -86,6 +86,6 @@ class LinearCutSetup:
     zone_half_width: float = 6e-3      # fine zone: |y - y_pick| < this, z > top - zone_depth
     zone_depth: float = 6e-3
     mass_scaling: float = 1.0
-    dt_safety: float = 0.25
+    dt_safety: float = 0.7           # fraction of the stable step's bound (timestep.py)
     record_every: int = 200
     vtk_snapshots: int = 4

@@ -81,7 +81,7 @@ def _bonded(mat, pos, rad, damping, elastic, seed, joints=None, porosity=0.4):
     if joints is not None:
         joints.apply(sim, porosity=porosity)
         sim.rebuild()
-    sim.dt = sim.critical_dt(0.25)
+    sim.dt = sim.critical_dt()
     return sim
 
 

@@ -155,7 +155,7 @@ def _pair_sim(joint, mu=0.2, mu_j=math.tan(math.radians(30))):
     else:
         sim.kind[:] = BROKEN
     sim.rebuild()
-    sim.dt = sim.critical_dt(0.25)
+    sim.dt = sim.critical_dt()
     return sim
 
 

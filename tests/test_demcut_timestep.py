@@ -1,0 +1,43 @@
+"""demcut's time step (timestep.py): Gershgorin's bound lies below the exact stable step and not far below
+it, and the exact step is the kernel's: an undamped elastic cluster just below it keeps its energy, just
+above it blows up (so the stiffness matrix that the bound and the exact step read is the one the kernel
+integrates)."""
+import numpy as np
+import pytest
+
+from demcut.engine import Simulation, material_par
+from demcut.params import Material
+from demcut.timestep import DT_SAFETY, critical_dt, exact_critical_dt
+
+
+def _cluster(seed=3):
+    rng = np.random.default_rng(seed)
+    grid = np.array([[i, j, k] for i in range(4) for j in range(4) for k in range(3)], float)
+    rad = rng.uniform(0.4e-3, 0.6e-3, len(grid))
+    pos = grid * 1.0e-3 + rng.normal(0.0, 0.04e-3, grid.shape)
+    sim = Simulation(pos, rad, 2700.0, material_par(Material(), damping=0.0, elastic=True))
+    sim.bond(gamma=1.2, tensile=1e9, cohesion=1e9)
+    return sim
+
+
+def test_bound_is_below_the_exact_step_and_within_2x_of_it():
+    sim = _cluster()
+    bound, exact = critical_dt(sim, 1.0), exact_critical_dt(sim)
+    assert 0.5 * exact < bound < exact, (bound, exact)
+    assert critical_dt(sim) == pytest.approx(DT_SAFETY * bound)
+
+
+@pytest.mark.parametrize("fraction, stable", [(0.97, True), (1.05, False)])
+def test_the_exact_step_is_the_kernels_stability_limit(fraction, stable):
+    sim = _cluster()
+    sim.dt = fraction * exact_critical_dt(sim)
+    rng = np.random.default_rng(1)
+    sim.vel[:] = rng.normal(0.0, 1e-3, sim.vel.shape)
+    sim.angvel[:] = rng.normal(0.0, 1.0, sim.angvel.shape)
+    sim.run(1)
+    e0 = sim.strain_energy() + sim.acc[7]
+    sim.run(4000)
+    e1 = sim.strain_energy() + sim.acc[7]
+    grown = e1 / e0
+    # leapfrog's energy only oscillates below the limit (a few % here); above it the top mode grows each step
+    assert (grown < 1.2) == stable, grown
