@@ -16,7 +16,7 @@ from pathlib import Path
 
 from .errors import CaseError
 from .inputs import (FIDELITIES, FIDELITY_FIELDS, FIELD_RATE_FIELDS, JOINT_FIELDS, LAYER_FIELDS, LAYER_SUBTABLES,
-                     MICRO_FIELDS, SETUP_SECTIONS, SIMULATION_FIELDS, SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS,
+                     MICRO_FIELDS, OPTIONAL_SETUP_SECTIONS, SETUP_SECTIONS, SIMULATION_FIELDS, SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS,
                      STUDY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS)
 from .schema import check_table, unknown_key_message
 
@@ -235,6 +235,9 @@ def load_setups(path):
                         f"unknown table: expected {', '.join(SETUP_SECTIONS)} and fidelity")
     out = {}
     for section, spec in SETUP_SECTIONS.items():
+        if section not in data and section in OPTIONAL_SETUP_SECTIONS:
+            out[section] = {}
+            continue
         if section not in data:
             raise CaseError(path, section, None, "missing: expected a table")
         out[section] = check_table(path, section + ".", data[section], spec)

@@ -41,6 +41,11 @@ LAYER_FIELDS = {
                                     "moisture mechanism", to="condition"),
     "bts_mpa": Number(0.0, 100.0, low_open=True, unit="MPa", meaning="Brazilian tensile strength, dry",
                       si=units.MPA, to="calibrate.bts"),
+    "fracture_toughness_mpa_m05": Number(0.0, 20.0, low_open=True, required=False, unit="MPa m^0.5",
+                                         meaning="mode-I fracture toughness K_Ic; absent: 0.145 x BTS (Whittaker et "
+                                         "al. 1992). Its fracture energy K_Ic^2 (1 - nu^2) / E goes to femcut always "
+                                         "and to demcut with [model] dem_bonds = \"softening\"",
+                                         si=units.MPA, to="compare.fracture_energy"),
     "cohesion_mpa": Number(0.0, 250.0, low_open=True, unit="MPa", meaning="Mohr-Coulomb cohesion (triaxial, Eq. 4)",
                            si=units.MPA, to="calibrate.cohesion"),
     "friction_angle_deg": Number(0.0, 90.0, low_open=True, high_open=True, unit="deg",
@@ -192,8 +197,18 @@ ROADHEADER_FIELDS = {
 }
 FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm", meaning="particle diameter or element size in "
                                            "the cutting zone", si=units.MM, to="setup.resolution")}
+# The model's physics where the evidence has not settled it (docs/physics.md): each a named switch, off by default
+BOND_MODELS = ("brittle", "softening")
+MODEL_FIELDS = {
+    "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
+                        "parallel bond; default) or softening past their peak with the layer's fracture energy",
+                        to="compare.calibration_inputs"),
+}
 SETUP_SECTIONS = {"pick": PICK_FIELDS, "indentation": INDENTATION_FIELDS, "linear_cut": LINEAR_CUT_FIELDS,
-                  "roadheader": ROADHEADER_FIELDS}
+                  "roadheader": ROADHEADER_FIELDS, "model": MODEL_FIELDS}
+OPTIONAL_SETUP_SECTIONS = ("model",)
+# K_Ic [MPa m^0.5] ~ BTS [MPa] / 6.88 (Whittaker et al. 1992), the estimate where a layer gives no toughness
+TOUGHNESS_PER_BTS = 0.145
 
 
 # ------------------------------------------------------------------------------ mechanisms

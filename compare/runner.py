@@ -19,7 +19,8 @@ import numpy as np
 from . import units
 from .conditions import mechanisms_record, solver_mechanisms
 from .errors import RockcutError
-from .inputs import FIDELITY_FIELDS, INDENTATION_FIELDS, LAYER_FIELDS, LINEAR_CUT_FIELDS, MICRO_FIELDS, PICK_FIELDS
+from .inputs import (FIDELITY_FIELDS, INDENTATION_FIELDS, LAYER_FIELDS, LINEAR_CUT_FIELDS, MICRO_FIELDS, PICK_FIELDS,
+                     TOUGHNESS_PER_BTS)
 from .metrics import summarize_indentation, summarize_linear_cut
 from .progress import progress_for
 from .verification import elastic_cone_check
@@ -62,8 +63,13 @@ def _from_declarations(spec, values, prefix):
 
 
 def lab_targets(layer):
-    """The layer's lab properties in SI, under the names calibrate() takes (from their declarations)."""
-    return _from_declarations(LAYER_FIELDS, layer.properties, "calibrate")
+    """The layer's lab properties in SI, under the names calibrate() takes (from their declarations), with its
+    fracture energy G = K_Ic^2 (1 - nu^2) / E from the given toughness or, absent, the estimate from its BTS."""
+    t = _from_declarations(LAYER_FIELDS, layer.properties, "calibrate")
+    given = layer.properties.get("fracture_toughness_mpa_m05")
+    kic = given * LAYER_FIELDS["fracture_toughness_mpa_m05"].si if given is not None else TOUGHNESS_PER_BTS * t["bts"]
+    t["fracture_energy"] = kic * kic * (1.0 - t["poisson"] ** 2) / t["young"]
+    return t
 
 
 def micro_properties_si(layer):
@@ -85,6 +91,8 @@ def calibration_inputs(study, layer, solver, fidelity):
     """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
     lay = study.layer(layer)
     targets = lab_targets(lay)
+    if solver.__name__ == "demcut" and study.setups.get("model", {}).get("dem_bonds", "brittle") == "brittle":
+        targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond
     micro = micro_properties_si(lay)
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):

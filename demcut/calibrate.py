@@ -93,17 +93,21 @@ def _start(density, young, ucs, bts):
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, max_iterations=None, journal=None):
+              seed=0, progress=None, start=None, max_iterations=None, journal=None, fracture_energy=None):
     """`journal`: a file path where finished trials are kept, so that an interrupted calibration resumes
-    (trials.py); it is removed when the calibration finishes."""
+    (trials.py); it is removed when the calibration finishes. `fracture_energy`: the rock's G (J/m2); given,
+    the bonds soften with it (mechanisms/softening.py) in the virtual tests and in the calibrated Material;
+    None keeps the start's (brittle bonds unless the start says otherwise)."""
     t0 = time.time()
     mat = start if start is not None else _start(density, young, ucs, bts)
     mat = replace(mat, density=density)
+    if fracture_energy is not None:
+        mat = replace(mat, fracture_energy=fracture_energy)
     n_it = max_iterations or ITERATIONS[fidelity]
     trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
                                           cohesion=cohesion, friction_angle_deg=friction_angle_deg,
                                           resolution=resolution, fidelity=fidelity, seed=seed, start=start,
-                                          n_it=n_it))
+                                          n_it=n_it, fracture_energy=fracture_energy))
     its = []
     best = None
     target_ratio = ucs / bts
@@ -190,7 +194,8 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                        wall_s=time.time() - t0,
                        targets={"ucs": ucs, "bts": bts, "young": young, "poisson": poisson,
                                 "cohesion": cohesion, "friction_angle_deg": friction_angle_deg,
-                                "resolution": resolution, "fidelity": fidelity, "seed": seed})
+                                "resolution": resolution, "fidelity": fidelity, "seed": seed,
+                                "fracture_energy": fracture_energy})
 
 
 def material_from_micro_properties(micro, targets=None):

@@ -21,6 +21,7 @@ from .fragments import detached_mask
 from .output import write_snapshot, write_history_csv
 from .packing import PackingSpec, get_packing, overlap_stats
 from .result import RunResult
+from .mechanisms import softening
 from .mechanisms.wear import flat_geometry, lowest_point
 from .mechanisms.confinement import UPDATE_EVERY
 from .walls import pick_distance
@@ -51,6 +52,7 @@ def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_saf
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=material.bond_range, tensile=material.bond_tensile_strength,
              cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng)
+    softening.apply(sim, material.fracture_energy, pk.porosity)
     if mechs and "joints" in mechs:
         mechs["joints"].apply(sim, frame_shift=frame_shift, porosity=pk.porosity)
         sim.rebuild()

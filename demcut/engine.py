@@ -25,14 +25,16 @@ PARALLEL_MIN_INTERACTIONS = 20_000
 
 
 @njit(cache=True)
-def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin,
-            pos, vel, angvel, rad, mass, inertia, fixmode, vpresc, force_out, pos_build,
-            ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos,
-            fbuf, chunks,
-            plane_pt, plane_n, plane_v, plane_force, plane_force_sum,
-            pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force, pick_force_sum, acc):
-    """acc: [work of walls, work of prescribed-particle holders, damping, friction, bond-break
-    energy, tensile cracks, shear cracks, kinetic energy (last step)]."""
+def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin, particles, inter, fbuf, chunks,
+            planes, pick_on, pick, acc):
+    """Up to nsteps steps. The state comes packed (Simulation.packed()): particles = (pos, vel, angvel, rad,
+    mass, inertia, fixmode, vpresc, force_out, pos_build), inter = the interaction arrays (Simulation.INTER),
+    planes = (point, normal, velocity, force, force sum), pick = (centre, axis, velocity, geometry, shear
+    histories, force, force sum). acc: [work of walls, work of prescribed-particle holders, damping,
+    friction, bond-break energy, tensile cracks, shear cracks, kinetic energy (last step)]."""
+    pos, vel, angvel, rad, mass, inertia, fixmode, vpresc, force_out, pos_build = particles
+    plane_pt, plane_n, plane_v, plane_force, plane_force_sum = planes
+    pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force, pick_force_sum = pick
     alpha = par[laws.DAMP]
     Ec = par[laws.EC]
     kratio = par[laws.KRATIO]
@@ -40,9 +42,7 @@ def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin,
     done = 0
     for s in range(nsteps):
         step = step0 + s
-        nt, ns, fr, eb = interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, mt,
-                                            sig_t, coh, broken_step, crack_type, crack_pos,
-                                            fbuf, chunks, par, step, dt)
+        nt, ns, fr, eb = interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt)
         pw, pfr = wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_force,
                               pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force,
                               Ec, kratio, dt)
@@ -142,6 +142,8 @@ class Simulation:
         self.sig_t = np.zeros(m); self.coh = np.zeros(m)
         self.broken_step = np.full(m, -1, np.int64); self.crack_type = np.zeros(m, np.int8)
         self.crack_pos = np.zeros((m, 3))
+        # softening of an intact bond past its peak (mechanisms/softening.py), 0 for brittle bonds and contacts
+        self.damage = np.zeros(m)
 
     def bond(self, gamma=None, pairs=None, tensile=0.0, cohesion=0.0, scatter=0.0, rng=None):
         """Bond every pair closer than gamma (ri + rj) (or the given pairs), stress-free at the
@@ -189,6 +191,7 @@ class Simulation:
         self.broken_step = cat(self.broken_step, np.full(mc, -1, np.int64))
         self.crack_type = cat(self.crack_type, np.zeros(mc, np.int8))
         self.crack_pos = cat(self.crack_pos, np.zeros((mc, 3)))
+        self.damage = cat(self.damage, np.zeros(mc))
         if len(self.joint_slab):
             from .mechanisms.joints import flag_contacts
             flag_contacts(self, nb)
@@ -201,6 +204,20 @@ class Simulation:
         return timestep.critical_dt(self, safety)
 
     # ---- running ------------------------------------------------------------------------------
+    # the per-interaction arrays, in the order the kernels unpack them (laws.py)
+    INTER = ("ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step", "crack_type",
+             "crack_pos", "damage")
+
+    def packed(self):
+        """The state as the compiled loop takes it: (particles, interactions, planes, pick) tuples."""
+        particles = (self.pos, self.vel, self.angvel, self.rad, self.mass, self.inertia, self.fixmode, self.vpresc,
+                     self.force_out, self.pos_build)
+        inter = tuple(getattr(self, k) for k in self.INTER)
+        planes = (self.plane_pt, self.plane_n, self.plane_v, self.plane_force, self.plane_force_sum)
+        pick = (self.pick_c, self.pick_a, self.pick_v, self.pick_geom, self.pick_fs, self.pick_force,
+                self.pick_force_sum)
+        return particles, inter, planes, pick
+
     def _use_threads(self):
         return self.threads > 1 and len(self.ii) > self.parallel_min_interactions
 
@@ -230,15 +247,9 @@ class Simulation:
         while left > 0:
             if len(self.chunks) != (self.threads if self._use_threads() else 1):
                 self._set_chunks()
-            done = advance(*self._kernels(), left, self.step, self.dt, self.par, self.skin,
-                           self.pos, self.vel, self.angvel, self.rad, self.mass, self.inertia,
-                           self.fixmode, self.vpresc, self.force_out, self.pos_build,
-                           self.ii, self.jj, self.kind, self.d0, self.nprev, self.fs, self.mb, self.mt,
-                           self.sig_t, self.coh, self.broken_step, self.crack_type, self.crack_pos,
-                           self.fbuf, self.chunks, self.plane_pt, self.plane_n, self.plane_v,
-                           self.plane_force, self.plane_force_sum, self.pick_on, self.pick_c,
-                           self.pick_a, self.pick_v, self.pick_geom, self.pick_fs, self.pick_force,
-                           self.pick_force_sum, self.acc)
+            particles, inter, planes, pick = self.packed()
+            done = advance(*self._kernels(), left, self.step, self.dt, self.par, self.skin, particles, inter,
+                           self.fbuf, self.chunks, planes, self.pick_on, pick, self.acc)
             self.step += done
             self.time += done * self.dt
             left -= done
@@ -248,8 +259,7 @@ class Simulation:
 
     # ---- diagnostics --------------------------------------------------------------------------
     def strain_energy(self):
-        e = interaction_energy(self.pos, self.rad, self.ii, self.jj, self.kind, self.d0, self.fs,
-                               self.mb, self.mt, self.par, self.crack_type, self.crack_pos)
+        e = interaction_energy(self.pos, self.rad, self.packed()[1], self.par)
         e += wall_energy(self.pos, self.rad, self.plane_pt, self.plane_n, self.pick_on, self.pick_c,
                          self.pick_a, self.pick_geom, self.pick_fs, self.par[laws.EC], self.par[laws.KRATIO])
         return e
@@ -277,7 +287,7 @@ class Simulation:
     STATE = ["pos", "vel", "angvel", "rad", "mass", "inertia", "fixmode", "vpresc", "par", "acc",
              "ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step",
              "crack_type", "crack_pos", "plane_pt", "plane_n", "plane_v", "pick_c", "pick_a", "pick_v",
-             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab", "joint_h0"]
+             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab", "joint_h0", "damage"]
 
     def state(self):
         d = {k: getattr(self, k) for k in self.STATE}
@@ -289,6 +299,10 @@ class Simulation:
         for k in self.STATE:
             if k in ("joint_slab", "joint_h0") and k not in d:
                 setattr(self, k, np.zeros(0, np.int64 if k == "joint_slab" else float))
+                continue
+            if k == "damage" and k not in d:
+                # a checkpoint from before softening bonds: every bond was brittle
+                self.damage = np.zeros(len(d["ii"]))
                 continue
             setattr(self, k, np.ascontiguousarray(d[k]).copy())
         if len(self.par) < NPAR:

@@ -14,10 +14,12 @@ import numpy as np
 from numba import njit, prange
 
 from .twins import serial_and_parallel
+from .mechanisms.softening import failure_index, ductility, damage_at
 
 # indices into the law-parameter vector `par`
-LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ = range(14)
-NPAR = 14
+# GF: the bonds' fracture energy per unit bond area (mechanisms/softening.py), 0 for brittle bonds
+LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ, GF = range(15)
+NPAR = 15
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
@@ -32,12 +34,12 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, mt,
-                       sig_t, coh, broken_step, crack_type, crack_pos,
-                       fbuf, chunks, par, step, dt):
+def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt):
     """Evaluate all interactions for one step, adding forces and torques into fbuf[t] for the
-    interactions of chunk t (chunks[t] = bond range lo, hi, contact range lo, hi). Returns (tensile
-    breaks, shear breaks, friction dissipation, energy released by breaking bonds)."""
+    interactions of chunk t (chunks[t] = bond range lo, hi, contact range lo, hi). inter: the
+    interaction arrays in the order of Simulation.INTER. Returns (tensile breaks, shear breaks,
+    friction dissipation, energy released by breaking and softening bonds)."""
+    ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage = inter
     law = int(par[LAW])
     Ec = par[EC]
     kratio = par[KRATIO]
@@ -48,6 +50,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
     tanphi = par[TANPHI_B]
     elastic = par[ELASTIC] > 0.5
     muj = par[MU_J]
+    gf = par[GF]
     n_t = 0
     n_s = 0
     fric = 0.0
@@ -160,6 +163,9 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                 fnx = 0.0; fny = 0.0; fnz = 0.0
                 mx = 0.0; my = 0.0; mz = 0.0
                 broke = 0
+                # share of its trial forces a softening bond carries (softening.py); the stored shear force
+                # and moments stay the trial ones
+                keep = 1.0
                 if kd == INTACT and law == LAW_PARALLEL_BOND:
                     Rb = lam * rmin
                     A = np.pi * Rb * Rb
@@ -186,18 +192,43 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                     sigma = Fn / A + beta * bmag * Rb / I
                     tau = smag / A + beta * abs(tw) * Rb / J
                     if not elastic:
-                        if sigma >= sig_t[k]:
+                        if gf > 0.0:
+                            zeta, mode = failure_index(sigma, tau, Fn / A, sig_t[k], coh[k], tanphi)
+                            mu_d = ductility(gf, Eb, sig_t[k], L)
+                            if zeta >= mu_d:
+                                broke = mode
+                            else:
+                                dn = damage_at(zeta, mu_d)
+                                if dn > damage[k]:
+                                    # the energy the bond's softening takes: dD x its undamaged energy (the
+                                    # tensile normal part only: compression is carried whole)
+                                    w = 0.5 * smag * smag / (ksb * A) + 0.5 * bmag * bmag / (knb * I) \
+                                        + 0.5 * tw * tw / (ksb * J)
+                                    if Fn > 0.0:
+                                        w += 0.5 * Fn * Fn / (knb * A)
+                                    e_break += (dn - damage[k]) * w
+                                    damage[k] = dn
+                                keep = 1.0 - damage[k]
+                        elif sigma >= sig_t[k]:
                             broke = TENSILE
                         elif tau >= coh[k] - (Fn / A) * tanphi:
                             broke = SHEAR
                     if broke == 0:
-                        fnx = Fn * nx; fny = Fn * ny; fnz = Fn * nz
+                        fk = Fn * keep if Fn > 0.0 else Fn
+                        fnx = fk * nx; fny = fk * ny; fnz = fk * nz
                         mb[k, 0] = bx; mb[k, 1] = by; mb[k, 2] = bz
                         mt[k] = tw
-                        mx = bx + tw * nx; my = by + tw * ny; mz = bz + tw * nz
+                        mx = keep * (bx + tw * nx); my = keep * (by + tw * ny); mz = keep * (bz + tw * nz)
                     else:
-                        e_break += 0.5 * Fn * Fn / (knb * A) + 0.5 * smag * smag / (ksb * A) \
-                            + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
+                        dk = damage[k]
+                        wt = 0.5 * smag * smag / (ksb * A) + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
+                        wn = 0.5 * Fn * Fn / (knb * A)
+                        if Fn > 0.0:
+                            wt += wn
+                            wn = 0.0
+                        # what the bond still stores is released (its softening took the rest already)
+                        e_break += (1.0 - dk) * wt + wn
+                        damage[k] = 0.0
                         mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
                         mt[k] = 0.0
                         # the contact that replaces it starts without shear history
@@ -273,7 +304,7 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
                     else:
                         sx = 0.0; sy = 0.0; sz = 0.0
                 fs[k, 0] = sx; fs[k, 1] = sy; fs[k, 2] = sz
-                fx = fnx + sx; fy = fny + sy; fz = fnz + sz
+                fx = fnx + keep * sx; fy = fny + keep * sy; fz = fnz + keep * sz
                 # torque of the force about each centre: contact point at +li n from i, -lj n from j
                 q0, q1, q2 = _cross(nx, ny, nz, fx, fy, fz)
                 fbuf[t, i, 0] += fx; fbuf[t, i, 1] += fy; fbuf[t, i, 2] += fz
@@ -284,8 +315,10 @@ def interaction_forces(pos, vel, angvel, rad, ii, jj, kind, d0, nprev, fs, mb, m
 
 
 @njit(cache=True)
-def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par, crack_type, crack_pos):
-    """Elastic energy stored in bonds and contacts (smooth joints: closure along the joint normal)."""
+def interaction_energy(pos, rad, inter, par):
+    """Elastic energy stored in bonds and contacts (smooth joints: closure along the joint normal; a softening
+    bond stores (1 - D) of its undamaged energy, all of a compressive normal force's)."""
+    ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage = inter
     law = int(par[LAW])
     Ec = par[EC]; kratio = par[KRATIO]; Eb = par[EB]; lam = par[LAMBDA]
     e = 0.0
@@ -304,9 +337,15 @@ def interaction_energy(pos, rad, ii, jj, kind, d0, fs, mb, mt, par, crack_type, 
                 knb = Eb / L
                 ksb = knb / kratio
                 Fn = knb * A * (d - d0[k])
-                e += 0.5 * Fn * Fn / (knb * A) + 0.5 * s2 / (ksb * A) \
-                    + 0.5 * (mb[k, 0] ** 2 + mb[k, 1] ** 2 + mb[k, 2] ** 2) / (knb * I) \
+                wn = 0.5 * Fn * Fn / (knb * A)
+                wt = 0.5 * s2 / (ksb * A) + 0.5 * (mb[k, 0] ** 2 + mb[k, 1] ** 2 + mb[k, 2] ** 2) / (knb * I) \
                     + 0.5 * mt[k] ** 2 / (ksb * 2.0 * I)
+                if damage[k] > 0.0:
+                    if Fn > 0.0:
+                        wt += wn
+                        wn = 0.0
+                    wt *= 1.0 - damage[k]
+                e += wn + wt
             else:
                 kn = 2.0 * Ec * ri * rj / L
                 e += 0.5 * kn * (d0[k] - d) ** 2 + 0.5 * s2 / (kn / kratio)

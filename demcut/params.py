@@ -29,6 +29,10 @@ class Material:
     # touching) neighbours, raising coordination and the UCS/BTS ratio (the known sphere-model trap).
     bond_range: float = 1.2
     strength_scatter: float = 0.0           # relative std of per-bond strengths (normal, clipped > 0)
+    # the rock's fracture energy G = K_Ic^2 (1 - nu^2) / E, J/m2. > 0: bonds soften past their peak so that a
+    # crack costs G whatever the grain size (mechanisms/softening.py); 0: brittle bonds (the reference
+    # study's PFC3D parallel bond)
+    fracture_energy: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ import numpy as np
 
 from .engine import Simulation, material_par
 from .packing import PackingSpec, get_packing
+from .mechanisms import softening
 from .mechanisms.confinement import Confinement
 
 # Specimen size in particle diameters per fidelity (smaller than the lab's, same shape; the usual
@@ -78,6 +79,7 @@ def _bonded(mat, pos, rad, damping, elastic, seed, joints=None, porosity=0.4):
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=mat.bond_range, tensile=mat.bond_tensile_strength, cohesion=mat.bond_cohesion,
              scatter=mat.strength_scatter, rng=rng)
+    softening.apply(sim, mat.fracture_energy, porosity)
     if joints is not None:
         joints.apply(sim, porosity=porosity)
         sim.rebuild()

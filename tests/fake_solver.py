@@ -177,7 +177,7 @@ INTERRUPT_AT = {"step": None}
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity, seed=0,
-              progress=None, start=None, journal=None):
+              progress=None, start=None, journal=None, fracture_energy=None):
     CALLS["calibrate"] += 1
     # a model whose UCS comes out 3 % high: the report must show the miss
     return Calibration(Material(1.0, young), {"ucs": 1.03 * ucs, "bts": bts, "young": young},

@@ -206,3 +206,7 @@ def test_every_declared_input_goes_somewhere_known():
     params = inspect.signature(demcut.calibrate).parameters
     lab = {k for k, p in params.items() if p.default is inspect.Parameter.empty and k not in ("resolution", "fidelity")}
     assert targets == lab
+    # the one optional lab input, which compare derives from the layer's toughness (runner.lab_targets)
+    import femcut
+    for solver in (demcut, femcut):
+        assert inspect.signature(solver.calibrate).parameters["fracture_energy"].default is None

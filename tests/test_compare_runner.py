@@ -91,3 +91,26 @@ def test_reconcile_classifies_by_the_indentation_fmax(study, fake, tmp_path):
     assert c["levels"]["fmax_kn"] == "middle" and c["class"] == "middle" and c["fmax_from"] == "indentation"
     emp = rep["methods"]["dem"]["linear_cut_vs_empirical"]
     assert emp["depth_mm"] == 2.0 and set(emp["estimates_kn"]) == {"evans_1984", "goktan_1997", "roxborough_liu_1995"}
+
+
+def test_fracture_energy_reaches_femcut_always_and_demcut_with_softening_bonds(study):
+    """G = K_Ic^2 (1 - nu^2) / E from the layer's toughness, or from 0.145 x BTS without one; demcut gets it
+    only with [model] dem_bonds = "softening" (brittle bonds are the reference study's)."""
+    import dataclasses
+    import demcut
+    import femcut
+    lay = study.layer("b")
+    kic = 0.145 * lay.bts_mpa * 1e6
+    expected = kic ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9)
+    fem_targets, _, _ = runner.calibration_inputs(study, "b", femcut, "smoke")
+    assert fem_targets["fracture_energy"] == pytest.approx(expected, rel=1e-12)
+    dem_targets, _, _ = runner.calibration_inputs(study, "b", demcut, "smoke")
+    assert "fracture_energy" not in dem_targets
+    soft = dataclasses.replace(study, setups={**study.setups, "model": {"dem_bonds": "softening"}})
+    assert runner.calibration_inputs(soft, "b", demcut, "smoke")[0]["fracture_energy"] == fem_targets["fracture_energy"]
+    # the switch and a given toughness change the calibration's cache key
+    assert runner._calibration_key(soft, "b", "dem", "smoke", 0, demcut) != runner._calibration_key(study, "b", "dem", "smoke", 0, demcut)
+    tough = dataclasses.replace(lay, properties={**lay.properties, "fracture_toughness_mpa_m05": 1.2})
+    given = dataclasses.replace(study, layers={**study.layers, "b": tough})
+    g = runner.calibration_inputs(given, "b", femcut, "smoke")[0]["fracture_energy"]
+    assert g == pytest.approx(1.2e6 ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9), rel=1e-12)

@@ -27,3 +27,30 @@ def test_elastic_cone_at_coarse_is_sneddons(study, method, tmp_path):
     assert check is not None, "the run did not reach 3 mm"
     assert abs(check["exponent"] - 2.0) <= 0.3, check
     assert abs(check["ratio"] - 1.0) <= 0.25, check
+
+
+# Issue 10's done-means, at coarse. They fail on the present models (both miss Table 4 on most layers, femcut
+# forms no chip in the cut); each tolerance says why it is what it is.
+DEM_SEEDS = (0, 1, 2)     # demcut's F-max changes with the packing: its mean over three seeds
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["dem", "fem"])
+def test_indentation_fmax_inside_table4_ci_on_four_of_five_layers(study, method, tmp_path):
+    """The mean simulated F-max inside the lab's 95 % CI of the mean on at least four of the five layers (the
+    issue's criterion: one layer may miss, since the five are fitted with one model)."""
+    from compare.fidelity import format_table4, indentation_against_table4
+    check = indentation_against_table4(study, method, "coarse", tmp_path, seeds=DEM_SEEDS if method == "dem" else (0,))
+    print(format_table4(check, method))
+    assert sum(c["inside"] for c in check.values()) >= 4, format_table4(check, method)
+
+
+@pytest.mark.slow
+def test_linear_cuts_of_b_agree(study, tmp_path):
+    """The two solvers' F-bar-max within 30 % of each other and their cut volumes within a factor of 2 (the
+    issue's criteria: they model one rock under one pick, and their volumes count the same detached rock)."""
+    from compare.fidelity import linear_cuts_against_each_other
+    check = linear_cuts_against_each_other(study, "b", "coarse", tmp_path)
+    print(check)
+    assert abs(check["fem_over_dem"]["fmax_kn"] - 1.0) <= 0.30, check
+    assert 0.5 <= check["fem_over_dem"]["volume_cm3"] <= 2.0, check

@@ -1,0 +1,22 @@
+"""The fidelity checks (compare/fidelity.py) at smoke size, on the real solvers: the coarse tolerance tests of
+tests/test_fidelity_slow.py in small. At 2 mm grains and elements the models are not expected inside Table 4's
+CI, so these hold them only to the lab's order of magnitude (a factor of 4 either way; on 18 Dec demcut gave
+0.54x and femcut 0.37x the lab's mean for b at smoke) and check that the comparison is made and reported."""
+from compare.fidelity import format_table4, indentation_against_table4, linear_cuts_against_each_other
+
+
+def test_table4_check_at_smoke(study, tmp_path):
+    for method in ("dem", "fem"):
+        check = indentation_against_table4(study, method, "smoke", tmp_path, layers=["b"])
+        c = check["b"]
+        text = format_table4(check, method)
+        assert "b:" in text and ("inside" in text or "OUTSIDE" in text)
+        assert 0.25 <= c["sim_kn"] / c["lab_kn"] <= 4.0, text
+        assert c["inside"] == (c["lab_ci95_kn"][0] <= c["sim_kn"] <= c["lab_ci95_kn"][1])
+
+
+def test_cut_agreement_at_smoke(study, tmp_path):
+    check = linear_cuts_against_each_other(study, "b", "smoke", tmp_path)
+    assert set(check["runs"]) == {"dem", "fem"}
+    # the two solvers' F-bar-max within a factor of 4 of each other at smoke (fem / dem 0.98 on 18 Dec)
+    assert 0.25 <= check["fem_over_dem"]["fmax_kn"] <= 4.0, check
