@@ -31,7 +31,10 @@ def _stop(procs):
 
 
 @pytest.fixture
-def loopback_cluster(tmp_path):
+def loopback_cluster(tmp_path, monkeypatch):
+    # a cache of its own, for the workers and the caller: another test's calibration of b must not be found,
+    # or the calibration this test checks is never made through the cluster
+    monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
     env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
     dask = str(Path(sys.executable).with_name("dask"))
     sched_file = tmp_path / "scheduler.json"
