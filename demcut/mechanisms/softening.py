@@ -18,6 +18,8 @@ The law (linear softening in the bond's own deformation, the usual bilinear cohe
 - The ductility mu = 2 G_b E_b / (sigma_b^2 L) makes the energy spent per unit bond area from the peak
   to rupture in pure tension G_b (the area under the softening branch, 1/2 sigma_b delta_c). Where mu <= 1
   the bond is brittle anyway (its elastic energy at the peak already exceeds G_b).
+  Shear failure softens over the same mu, so it spends its own energy (no mode-II fracture energy is
+  modelled).
 - The energy a growing D takes from the bond (dD times its undamaged tensile, shear and bending energy)
   is counted with the bond-break energy, so the energy balance still closes.
 G_b is the rock's fracture energy divided by the bond area that crosses a unit plane of the packing
