@@ -17,17 +17,11 @@ import time
 from pathlib import Path
 
 from compare.case import load_study
+from compare.report import parse_seeds
 from compare.fidelity import format_table4, indentation_against_table4
 from compare.runner import cached_calibration, write_json
 
 HERE = Path(__file__).resolve().parent
-
-
-def seeds_from(text):
-    if "-" in text:
-        a, b = text.split("-")
-        return list(range(int(a), int(b) + 1))
-    return [int(s) for s in text.split(",")]
 
 
 def main():
@@ -35,7 +29,7 @@ def main():
     study = load_study(HERE.parent / "cases" / "chuanyandong")
     study = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}), "dem_bonds": bonds}})
     layers = list(study.layers) if len(sys.argv) < 3 or sys.argv[2] == "all" else sys.argv[2].split(",")
-    seeds = seeds_from(sys.argv[3] if len(sys.argv) > 3 else "0-2")
+    seeds = parse_seeds(sys.argv[3] if len(sys.argv) > 3 else "0-2")
     if len(sys.argv) > 4:
         levels = study.setups["fidelity"]
         coarse = {**levels["coarse"], "indentation": {**levels["coarse"].get("indentation", {}),

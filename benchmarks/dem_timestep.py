@@ -21,6 +21,7 @@ import numpy as np
 from scipy.stats import ttest_ind
 
 from compare.case import load_study
+from compare.report import parse_seeds
 from compare.runner import build_inputs, calibration, write_json
 import demcut
 from demcut import cutting, laws
@@ -28,13 +29,6 @@ from demcut.timestep import critical_dt, exact_critical_dt
 
 HERE = Path(__file__).resolve().parent
 CUT_TRAVEL = 5e-3
-
-
-def seeds_from(text):
-    if "-" in text:
-        a, b = text.split("-")
-        return list(range(int(a), int(b) + 1))
-    return [int(s) for s in text.split(",")]
 
 
 def built_cut(material, pick, setup):
@@ -90,7 +84,7 @@ def run(kind, material, pick, setup, safety):
 
 
 def main():
-    seeds = seeds_from(sys.argv[1] if len(sys.argv) > 1 else "0-2")
+    seeds = parse_seeds(sys.argv[1] if len(sys.argv) > 1 else "0-2")
     study = load_study(HERE.parent / "cases" / "chuanyandong")
     _, material = calibration(study, "b", "dem", "coarse", log=lambda *a: None)
     pick, cut_setup, _ = build_inputs(study, demcut, "linear_cut", "coarse")

@@ -34,6 +34,17 @@ def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _bond_energy(Fn, smag, bmag, tw, knb, ksb, A, I, J):
+    """(energy a softening bond loses with its stiffness: shear, bending, twist and a tensile normal part;
+    energy of a compressive normal force, which it keeps whole), undamaged."""
+    wt = 0.5 * smag * smag / (ksb * A) + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
+    wn = 0.5 * Fn * Fn / (knb * A)
+    if Fn > 0.0:
+        return wt + wn, 0.0
+    return wt, wn
+
+
 def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt):
     """Evaluate all interactions for one step, adding forces and torques into fbuf[t] for the
     interactions of chunk t (chunks[t] = bond range lo, hi, contact range lo, hi). inter: the
@@ -202,10 +213,7 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                                 if dn > damage[k]:
                                     # the energy the bond's softening takes: dD x its undamaged energy (the
                                     # tensile normal part only: compression is carried whole)
-                                    w = 0.5 * smag * smag / (ksb * A) + 0.5 * bmag * bmag / (knb * I) \
-                                        + 0.5 * tw * tw / (ksb * J)
-                                    if Fn > 0.0:
-                                        w += 0.5 * Fn * Fn / (knb * A)
+                                    w, _ = _bond_energy(Fn, smag, bmag, tw, knb, ksb, A, I, J)
                                     e_break += (dn - damage[k]) * w
                                     damage[k] = dn
                                 keep = 1.0 - damage[k]
@@ -220,14 +228,9 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                         mt[k] = tw
                         mx = keep * (bx + tw * nx); my = keep * (by + tw * ny); mz = keep * (bz + tw * nz)
                     else:
-                        dk = damage[k]
-                        wt = 0.5 * smag * smag / (ksb * A) + 0.5 * bmag * bmag / (knb * I) + 0.5 * tw * tw / (ksb * J)
-                        wn = 0.5 * Fn * Fn / (knb * A)
-                        if Fn > 0.0:
-                            wt += wn
-                            wn = 0.0
+                        wt, wn = _bond_energy(Fn, smag, bmag, tw, knb, ksb, A, I, J)
                         # what the bond still stores is released (its softening took the rest already)
-                        e_break += (1.0 - dk) * wt + wn
+                        e_break += (1.0 - damage[k]) * wt + wn
                         damage[k] = 0.0
                         mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
                         mt[k] = 0.0

@@ -123,12 +123,10 @@ def critical_dt(sim, safety=DT_SAFETY):
     return safety * 2.0 / np.sqrt(lam_max)
 
 
-def exact_critical_dt(sim):
-    """2 / omega_max of the bonded packing from its assembled stiffness matrix (scipy's eigsh): the step that
-    the bound is checked against (tests, benchmarks/dem_timestep.py). Parallel bonds only, contact points
-    in the middle of each gap, every particle free."""
+def scaled_stiffness(sim):
+    """M^-1/2 K M^-1/2 of the bonded packing, assembled with scipy (parallel bonds only, contact points in the
+    middle of each gap, every particle free): an assembly independent of `_row_sums`, to check it against."""
     import scipy.sparse as sp
-    from scipy.sparse.linalg import eigsh
 
     par, r, x = sim.par, sim.rad, sim.pos
     i, j = sim.ii[:sim.nb].astype(int), sim.jj[:sim.nb].astype(int)
@@ -161,7 +159,16 @@ def exact_critical_dt(sim):
     k = sp.coo_matrix((ke.ravel(), (np.repeat(dofs, 12, axis=1).ravel(), np.tile(dofs, (1, 12)).ravel())),
                       shape=(size, size)).tocsr()
     m = np.stack([sim.mass] * 3 + [sim.inertia] * 3, axis=1).ravel()
-    s = sp.diags(1 / np.sqrt(m)) @ k @ sp.diags(1 / np.sqrt(m))
+    return sp.diags(1 / np.sqrt(m)) @ k @ sp.diags(1 / np.sqrt(m))
+
+
+def exact_critical_dt(sim):
+    """2 / omega_max of the bonded packing (scipy's eigsh on `scaled_stiffness`): the step that the bound is
+    checked against (tests, benchmarks/dem_timestep.py)."""
+    from scipy.sparse.linalg import eigsh
+
+    s = scaled_stiffness(sim)
+    size = s.shape[0]
     if size <= 600:
         top = np.linalg.eigvalsh(s.toarray())[-1]
     else:

@@ -7,7 +7,7 @@ import pytest
 
 from demcut.engine import Simulation, material_par
 from demcut.params import Material
-from demcut.timestep import DT_SAFETY, critical_dt, exact_critical_dt
+from demcut.timestep import DT_SAFETY, _row_sums, critical_dt, exact_critical_dt, scaled_stiffness
 
 
 def _cluster(seed=3):
@@ -41,3 +41,22 @@ def test_the_exact_step_is_the_kernels_stability_limit(fraction, stable):
     grown = e1 / e0
     # leapfrog's energy only oscillates below the limit (a few % here); above it the top mode grows each step
     assert (grown < 1.2) == stable, grown
+
+
+def test_the_bounds_row_sums_are_those_of_the_assembled_matrix():
+    """The bound's one-pass row sums (numba) against the absolute row sums of the matrix scipy assembles from the
+    same laws. For one bond the two agree to round-off (a lever arm or a coupling left out of either shows here,
+    though the bound alone might still lie below the exact step). For a cluster the one-pass sums, which add the
+    bonds' absolute values, bound the assembled ones from above."""
+    def rows_of(sim):
+        nb = sim.nb
+        return _row_sums(sim.pos, sim.rad, sim.mass, sim.inertia, np.ones(sim.n, bool), sim.ii[:nb].astype(np.int64),
+                         sim.jj[:nb].astype(np.int64), nb, int(sim.par[0]), sim.par[1], sim.par[2], sim.par[4],
+                         sim.par[5])
+    pair = Simulation(np.array([[0.0, 0, 0], [0.8e-3, 0.5e-3, 0.3e-3]]), np.array([0.5e-3, 0.45e-3]), 2700.0,
+                      material_par(Material(), damping=0.0, elastic=True))
+    pair.bond(gamma=1.2, tensile=1e9, cohesion=1e9)
+    assert pair.nb == 1
+    np.testing.assert_allclose(rows_of(pair), np.abs(scaled_stiffness(pair)).sum(axis=1).A1, rtol=1e-10)
+    sim = _cluster()
+    assert np.all(rows_of(sim) >= np.abs(scaled_stiffness(sim)).sum(axis=1).A1 * (1 - 1e-12))
