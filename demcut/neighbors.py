@@ -15,7 +15,12 @@ def find_pairs(pos, rad, reach, skin):
     and each pair is found once, by its larger particle, which searches as many cells around it as its
     own size needs (a partner is never larger, so reach (ri + rj) + skin <= 2 reach ri + skin). With cells
     sized for the largest particle, a 0.25 mm grain of a cutting zone graded to 1 mm tested ~2,700
-    neighbours and a rebuild of the paper-fidelity cut took 1.5 s."""
+    neighbours and a rebuild of the paper-fidelity cut took 1.5 s.
+
+    The particles are copied into cell order (a counting sort), so that a row of cells along z is one
+    contiguous run of memory: a linked list per cell jumped through memory at every candidate and took
+    2.5x as long (17 ms against 7 ms for a 6,000-particle cut). Within a cell the copy keeps the linked
+    list's order (highest index first), so the pairs come out in the same order as before."""
     n = len(rad)
     lo = np.empty(3); hi = np.empty(3)
     for c in range(3):
@@ -30,49 +35,63 @@ def find_pairs(pos, rad, reach, skin):
     for c in range(3):
         nc[c] = max(1, min(cap_c, int((hi[c] - lo[c]) / cell)))
         width[c] = (hi[c] - lo[c]) / nc[c]
-    head = -np.ones(nc[0] * nc[1] * nc[2], np.int64)
-    nxt = np.empty(n, np.int64)
-    cid = np.empty((n, 3), np.int64)
+    ncell = nc[0] * nc[1] * nc[2]
+    start = np.zeros(ncell + 1, np.int64)
+    home = np.empty(n, np.int64)
     for p in range(n):
+        a = min(nc[0] - 1, int((pos[p, 0] - lo[0]) / width[0]))  # as the search bounds below
+        b = min(nc[1] - 1, int((pos[p, 1] - lo[1]) / width[1]))
+        c = min(nc[2] - 1, int((pos[p, 2] - lo[2]) / width[2]))
+        home[p] = (a * nc[1] + b) * nc[2] + c
+        start[home[p] + 1] += 1
+    for h in range(ncell):
+        start[h + 1] += start[h]
+    fill = start[1:].copy()
+    cell_index = np.empty(n, np.int64)
+    cell_pos = np.empty((n, 3))
+    cell_rad = np.empty(n)
+    for p in range(n):
+        h = home[p]
+        fill[h] -= 1            # filled from the cell's end: the highest index ends up first
+        e = fill[h]
+        cell_index[e] = p
+        cell_rad[e] = rad[p]
         for c in range(3):
-            cid[p, c] = min(nc[c] - 1, int((pos[p, c] - lo[c]) / width[c]))  # as the search bounds below
-        h = (cid[p, 0] * nc[1] + cid[p, 1]) * nc[2] + cid[p, 2]
-        nxt[p] = head[h]
-        head[h] = p
+            cell_pos[e, c] = pos[p, c]
     cap = 8 * n + 16
     out_i = np.empty(cap, np.int32)
     out_j = np.empty(cap, np.int32)
     m = 0
     for p in range(n):
         rp = rad[p]
+        px = pos[p, 0]; py = pos[p, 1]; pz = pos[p, 2]
         span = (2.0 * reach * rp + skin) * (1.0 + 1e-9)  # a hair more: the cell bounds are rounded
         # the cells that overlap the cube of half-side span around p
-        a0 = max(0, int((pos[p, 0] - span - lo[0]) / width[0]))
-        a1 = min(nc[0] - 1, int((pos[p, 0] + span - lo[0]) / width[0]))
-        b0 = max(0, int((pos[p, 1] - span - lo[1]) / width[1]))
-        b1 = min(nc[1] - 1, int((pos[p, 1] + span - lo[1]) / width[1]))
-        c0 = max(0, int((pos[p, 2] - span - lo[2]) / width[2]))
-        c1 = min(nc[2] - 1, int((pos[p, 2] + span - lo[2]) / width[2]))
+        a0 = max(0, int((px - span - lo[0]) / width[0]))
+        a1 = min(nc[0] - 1, int((px + span - lo[0]) / width[0]))
+        b0 = max(0, int((py - span - lo[1]) / width[1]))
+        b1 = min(nc[1] - 1, int((py + span - lo[1]) / width[1]))
+        c0 = max(0, int((pz - span - lo[2]) / width[2]))
+        c1 = min(nc[2] - 1, int((pz + span - lo[2]) / width[2]))
         for ax in range(a0, a1 + 1):
             for ay in range(b0, b1 + 1):
-                for az in range(c0, c1 + 1):
-                    q = head[(ax * nc[1] + ay) * nc[2] + az]
-                    while q >= 0:
-                        rq = rad[q]
-                        if rq < rp or (rq == rp and q > p):   # the larger one of the pair finds it
-                            dx = pos[q, 0] - pos[p, 0]
-                            dy = pos[q, 1] - pos[p, 1]
-                            dz = pos[q, 2] - pos[p, 2]
-                            s = reach * (rp + rq) + skin
-                            if dx * dx + dy * dy + dz * dz < s * s:
-                                if m == cap:
-                                    cap *= 2
-                                    a = np.empty(cap, np.int32); a[:m] = out_i[:m]; out_i = a
-                                    b = np.empty(cap, np.int32); b[:m] = out_j[:m]; out_j = b
-                                out_i[m] = min(p, q)
-                                out_j[m] = max(p, q)
-                                m += 1
-                        q = nxt[q]
+                row = (ax * nc[1] + ay) * nc[2]
+                for e in range(start[row + c0], start[row + c1 + 1]):
+                    rq = cell_rad[e]
+                    q = cell_index[e]
+                    if rq < rp or (rq == rp and q > p):   # the larger one of the pair finds it
+                        dx = cell_pos[e, 0] - px
+                        dy = cell_pos[e, 1] - py
+                        dz = cell_pos[e, 2] - pz
+                        s = reach * (rp + rq) + skin
+                        if dx * dx + dy * dy + dz * dz < s * s:
+                            if m == cap:
+                                cap *= 2
+                                grown = np.empty(cap, np.int32); grown[:m] = out_i[:m]; out_i = grown
+                                grown = np.empty(cap, np.int32); grown[:m] = out_j[:m]; out_j = grown
+                            out_i[m] = min(p, q)
+                            out_j[m] = max(p, q)
+                            m += 1
     return out_i[:m].copy(), out_j[:m].copy()
 
 
