@@ -8,7 +8,9 @@ result is cached on the caller's disk under that key, so that
 - a cluster needs no shared disk: a worker runs in a private folder and sends back the result and its
   small files (result.json, history.csv), which the caller stores.
 Calibrations are made first (one per layer, method, fidelity and seed) and sent with each run, so that no
-worker calibrates on its own. A failed job is reported with its error and does not stop the others.
+worker calibrates on its own; a run starts as soon as its calibration is there, the longest first
+(run_cost.py). A failed job is reported with its error and does not stop the others; a failed calibration
+fails its runs with its error.
 """
 from __future__ import annotations
 
@@ -214,57 +216,84 @@ def _run_jobs(client, todo, studies, progress, label):
     from distributed import as_completed
 
     from . import runner
-    # calibrations first: one per (layer, method, fidelity, seed), made on a worker, kept in the caller's cache
-    cal_jobs = {}
-    for job in todo.values():
-        cal_jobs.setdefault((job.study, job.layer, job.method, job.fidelity, job.seed), job)
-    calibrations, n_cal = {}, 0
-    missing = {}
-    for ident, job in cal_jobs.items():
+    from .run_cost import priority, run_cost
+    # one calibration per (layer, method, fidelity, seed), made on a worker and kept in the caller's cache; a
+    # run is submitted as soon as its own calibration is there (not after all of them)
+    def ident_of(job):
+        return job.study, job.layer, job.method, job.fidelity, job.seed
+    waiting = {}
+    for key, job in todo.items():
+        waiting.setdefault(ident_of(job), []).append(key)
+    calibrations, missing = {}, {}
+    for ident, keys in waiting.items():
+        job = todo[keys[0]]
         got = runner.cached_calibration(studies[job.study], job.layer, job.method, job.fidelity, job.seed)
         if got is not None:
             calibrations[ident] = got[0]
         else:
             missing[ident] = dataclasses.replace(job, kind="calibrate")
+    # longest first: a run's priority is its expected cost, a calibration's that of its chain (run_cost.py)
+    cost = {key: run_cost(job, studies[job.study]) for key, job in todo.items()}
+    chain = {ident: run_cost(cal, studies[cal.study]) + max(cost[k] for k in waiting[ident])
+             for ident, cal in missing.items()}
+    ranks = [*cost.values(), *chain.values()]
     bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
-    pending, futures = {}, {}
+    futures, n_cal = {}, 0
+    running = as_completed()
+
+    def submit_runs(ident):
+        for key in waiting[ident]:
+            job = todo[key]
+            # a fresh dask key per submission (a retried job runs again), named after the batch
+            name = _dask_name(key, job, label)
+            if bar:
+                bar.name(name, job.label)
+            fut = client.submit(execute, dataclasses.asdict(job), calibrations[ident], name, pure=False, key=name,
+                                priority=priority(cost[key], ranks))
+            futures[fut] = ("run", key)
+            running.add(fut)
     try:
         for ident, cal in missing.items():
             name = _dask_name("calibrate", cal, label)
             if bar:
                 bar.name(name, f"calibrate {cal.method} {cal.layer} {cal.fidelity} s{cal.seed}")
-            pending[client.submit(execute, dataclasses.asdict(cal), None, name, pure=False, key=name)] = ident
-        for fut in as_completed(list(pending)):
-            ident = pending[fut]
-            data = fut.result()["result"]
-            study = studies[ident[0]]
-            solver = runner.solver_module(ident[2])
-            name, _ = runner._calibration_key(study, ident[1], ident[2], ident[3], ident[4], solver)
-            runner._cache_dir().mkdir(parents=True, exist_ok=True)
-            runner.write_json(runner._cache_dir() / name, data)
-            calibrations[ident] = data
-            n_cal += 1
+            fut = client.submit(execute, dataclasses.asdict(cal), None, name, pure=False, key=name,
+                                priority=priority(chain[ident], ranks))
+            futures[fut] = ("calibrate", ident)
+            running.add(fut)
+        for ident in calibrations:
+            submit_runs(ident)
+        for fut in running:
+            what, item = futures[fut]
             if bar:
                 bar.advance()
-        for key, job in todo.items():
-            cal = calibrations[(job.study, job.layer, job.method, job.fidelity, job.seed)]
-            # a fresh dask key per submission (a retried job runs again), named after the batch
-            name = _dask_name(key, job, label)
-            if bar:
-                bar.name(name, job.label)
-            futures[client.submit(execute, dataclasses.asdict(job), cal, name, pure=False, key=name)] = key
-        for fut in as_completed(list(futures)):
-            key = futures[fut]
+            if what == "calibrate":
+                try:
+                    data = fut.result()["result"]
+                except Exception as exc:               # its runs fail with its error; the others go on
+                    error = f"calibration failed: {type(exc).__name__}: {exc}".splitlines()[0]
+                    for key in waiting[item]:
+                        _FAILURES[key] = error
+                        if bar:
+                            bar.advance()
+                    continue
+                study = studies[item[0]]
+                solver = runner.solver_module(item[2])
+                name, _ = runner._calibration_key(study, item[1], item[2], item[3], item[4], solver)
+                runner._cache_dir().mkdir(parents=True, exist_ok=True)
+                runner.write_json(runner._cache_dir() / name, data)
+                calibrations[item] = data
+                n_cal += 1
+                submit_runs(item)
+                continue
             try:
                 payload = fut.result()
             except Exception as exc:                      # a failed run is named and does not stop the others
-                _FAILURES[key] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                _FAILURES[item] = f"{type(exc).__name__}: {exc}".splitlines()[0]
             else:
-                _store(key, payload)
-            if bar:
-                bar.advance()
+                _store(item, payload)
     except KeyboardInterrupt:
-        for fut in [*futures, *pending]:
+        for fut in futures:
             fut.cancel()
         raise
     finally:

@@ -92,3 +92,44 @@ def test_each_running_solver_reports_its_progress_to_the_caller(fake, client):
     assert {m["label"] for m in steps} == {"dem linear_cut b smoke"}     # the stand-in's cut reports, its indentation not
     assert all(m["step"] <= m["total"] for m in steps if m["total"])
     assert {m["job"] for m in seen if m.get("finished")} == jobs_seen
+
+
+def test_the_longest_runs_start_first(fake, client, monkeypatch):
+    """Each job goes to Dask with its expected cost's rank as its priority: the stiff layer's linear cut (the
+    longest: most steps) above the soft layer's, every run above its own calibration's share, and a
+    calibration at the rank of its longest chain."""
+    from compare.run_cost import run_cost
+    from compare.case import load_study
+    study = load_study(STUDY)
+    seen = {}
+    submit = client.submit
+
+    def recording(fn, fields, cal, name, **kw):
+        seen[(fields["kind"], fields["layer"], fields["test"])] = kw["priority"]
+        return submit(fn, fields, cal, name, **kw)
+    monkeypatch.setattr(client, "submit", recording)
+    jobs = [batch.Job.make("run", STUDY, layer, "dem", test, "smoke")
+            for layer in ("b", "aD") for test in ("indentation", "linear_cut")]
+    results, stats = batch.run_batch(jobs, client=client, progress=False)
+    assert stats["failed"] == 0 and stats["calibrations"] == 2
+    costs = {(j.layer, j.test): run_cost(j, study) for j in jobs}
+    ranked = sorted(costs, key=costs.get)
+    assert [seen[("run", *k)] for k in ranked] == sorted(seen[("run", *k)] for k in ranked)
+    assert seen[("run", "aD", "linear_cut")] > seen[("run", "b", "linear_cut")]
+    assert seen[("calibrate", "aD", "indentation")] > seen[("calibrate", "b", "indentation")]
+
+
+def test_a_failed_calibration_fails_its_runs_and_not_the_others(fake, client, monkeypatch):
+    original = fake.calibrate
+
+    def fails_for_hard_rock(**kw):
+        if kw["ucs"] > 100e6:                          # layer aD (145 MPa); b is 21 MPa
+            raise RuntimeError("calibration diverged")
+        return original(**kw)
+    monkeypatch.setattr(fake, "calibrate", fails_for_hard_rock)
+    jobs = [batch.Job.make("run", STUDY, layer, "dem", "indentation", "smoke") for layer in ("b", "aD")]
+    results, stats = batch.run_batch(jobs, client=client, progress=False)
+    assert results[0]["result"] is not None and results[0]["error"] is None
+    assert results[1]["result"] is None
+    assert results[1]["error"].startswith("calibration failed: RuntimeError: calibration diverged")
+    assert stats["failed"] == 1 and stats["calibrations"] == 1
