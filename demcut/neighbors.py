@@ -29,19 +29,29 @@ def find_pairs(pos, rad, reach, skin):
     cell = 2.0 * reach * np.median(rad) + skin  # sized for the median particle (see above)
     nc = np.empty(3, np.int64)
     width = np.empty(3)
-    # cap the cell count: one ejected particle far away must not allocate a huge grid (cells may be
-    # wider than `cell`, never narrower, so the search stays complete)
+    # at most cap_c cells a side. Where the particles spread wider (debris thrown far from the block), the
+    # grid is a window of cap_c cells around their mean and a particle outside it goes into the window's
+    # edge cell: the cell index is then a clamped, still non-decreasing function of the position, so every
+    # pair within reach lies in the cells searched. Stretching the grid over the debris instead made the
+    # cells wider than the block's grains and a cut's rebuild 1.6x as slow.
     cap_c = max(4, int(4.0 * n ** (1.0 / 3.0)))
     for c in range(3):
-        nc[c] = max(1, min(cap_c, int((hi[c] - lo[c]) / cell)))
-        width[c] = (hi[c] - lo[c]) / nc[c]
+        span_c = hi[c] - lo[c]
+        if span_c <= cap_c * cell:
+            nc[c] = max(1, int(span_c / cell))
+            width[c] = span_c / nc[c]
+        else:
+            nc[c] = cap_c
+            width[c] = cell
+            mid = pos[:, c].mean()
+            lo[c] = min(max(mid - 0.5 * cap_c * cell, lo[c]), hi[c] - cap_c * cell)
     ncell = nc[0] * nc[1] * nc[2]
     start = np.zeros(ncell + 1, np.int64)
     home = np.empty(n, np.int64)
     for p in range(n):
-        a = min(nc[0] - 1, int((pos[p, 0] - lo[0]) / width[0]))  # as the search bounds below
-        b = min(nc[1] - 1, int((pos[p, 1] - lo[1]) / width[1]))
-        c = min(nc[2] - 1, int((pos[p, 2] - lo[2]) / width[2]))
+        a = min(nc[0] - 1, max(0, int((pos[p, 0] - lo[0]) / width[0])))  # as the search bounds below
+        b = min(nc[1] - 1, max(0, int((pos[p, 1] - lo[1]) / width[1])))
+        c = min(nc[2] - 1, max(0, int((pos[p, 2] - lo[2]) / width[2])))
         home[p] = (a * nc[1] + b) * nc[2] + c
         start[home[p] + 1] += 1
     for h in range(ncell):
@@ -66,13 +76,13 @@ def find_pairs(pos, rad, reach, skin):
         rp = rad[p]
         px = pos[p, 0]; py = pos[p, 1]; pz = pos[p, 2]
         span = (2.0 * reach * rp + skin) * (1.0 + 1e-9)  # a hair more: the cell bounds are rounded
-        # the cells that overlap the cube of half-side span around p
-        a0 = max(0, int((px - span - lo[0]) / width[0]))
-        a1 = min(nc[0] - 1, int((px + span - lo[0]) / width[0]))
-        b0 = max(0, int((py - span - lo[1]) / width[1]))
-        b1 = min(nc[1] - 1, int((py + span - lo[1]) / width[1]))
-        c0 = max(0, int((pz - span - lo[2]) / width[2]))
-        c1 = min(nc[2] - 1, int((pz + span - lo[2]) / width[2]))
+        # the cells that overlap the cube of half-side span around p (clamped to the window like the cells)
+        a0 = min(nc[0] - 1, max(0, int((px - span - lo[0]) / width[0])))
+        a1 = max(0, min(nc[0] - 1, int((px + span - lo[0]) / width[0])))
+        b0 = min(nc[1] - 1, max(0, int((py - span - lo[1]) / width[1])))
+        b1 = max(0, min(nc[1] - 1, int((py + span - lo[1]) / width[1])))
+        c0 = min(nc[2] - 1, max(0, int((pz - span - lo[2]) / width[2])))
+        c1 = max(0, min(nc[2] - 1, int((pz + span - lo[2]) / width[2])))
         for ax in range(a0, a1 + 1):
             for ay in range(b0, b1 + 1):
                 row = (ax * nc[1] + ay) * nc[2]

@@ -47,3 +47,28 @@ def test_neighbour_search_finds_every_pair_of_a_graded_packing():
         want = np.argwhere(np.triu(d < reach * rsum + skin, k=1))
         assert set(zip(i.tolist(), j.tolist())) == set(map(tuple, want.tolist()))
         assert len(i) == len(want)  # and none twice
+
+
+def test_neighbour_search_finds_pairs_among_debris_thrown_far_from_the_block():
+    # debris far outside the block goes into the edge cells of a grid window around the block: pairs among
+    # the debris (on every side, and beyond two faces at once) and between debris and the block must all be
+    # found. The brute-force distance check is the reference.
+    from demcut.neighbors import find_pairs
+    p = _generate(PackingSpec(box=(0.01, 0.01, 0.01), mean_radius=0.5e-3, seed=3))
+    r = p.radius.mean()
+    rng = np.random.default_rng(0)
+    debris = []
+    for centre in ((0.5, 0.005, 0.005), (-0.4, 0.005, 0.005), (0.005, 0.3, -0.2), (0.3, -0.3, 0.6),
+                   (0.0105 + r, 0.005, 0.005)):
+        c = np.array(centre)
+        debris += [c, c + rng.normal(0, 0.2 * r, 3) + [1.9 * r, 0, 0], c + [0, 0, 2.05 * r]]
+    pos = np.vstack([p.pos, debris])
+    rad = np.concatenate([p.radius, np.full(len(debris), r)])
+    d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=2)
+    rsum = rad[:, None] + rad[None, :]
+    skin = 0.3 * rad.min()
+    i, j = find_pairs(pos, rad, 1.0, skin)
+    want = np.argwhere(np.triu(d < rsum + skin, k=1))
+    assert set(zip(i.tolist(), j.tolist())) == set(map(tuple, want.tolist()))
+    assert len(i) == len(want)
+    assert np.sum(j >= p.n) >= 6                     # the test has debris pairs to find
