@@ -8,8 +8,8 @@ result is cached on the caller's disk under that key, so that
 - a cluster needs no shared disk: a worker runs in a private folder and sends back the result and its
   small files (result.json, history.csv), which the caller stores.
 Calibrations are made first (one per layer, method, fidelity and seed) and sent with each run, so that no
-worker calibrates on its own; a run starts as soon as its calibration is there, the longest first
-(run_cost.py). A failed job is reported with its error and does not stop the others; a failed calibration
+worker calibrates on its own. Whenever a worker is free it gets the longest ready job (run_cost.py); a run is
+ready as soon as its own calibration is there. A failed job is reported with its error and does not stop the others; a failed calibration
 fails its runs with its error.
 """
 from __future__ import annotations
@@ -216,9 +216,8 @@ def _run_jobs(client, todo, studies, progress, label):
     from distributed import as_completed
 
     from . import runner
-    from .run_cost import priority, run_cost
-    # one calibration per (layer, method, fidelity, seed), made on a worker and kept in the caller's cache; a
-    # run is submitted as soon as its own calibration is there (not after all of them)
+    from .run_cost import run_cost
+    # one calibration per (layer, method, fidelity, seed), made on a worker and kept in the caller's cache
     def ident_of(job):
         return job.study, job.layer, job.method, job.fidelity, job.seed
     waiting = {}
@@ -232,37 +231,36 @@ def _run_jobs(client, todo, studies, progress, label):
             calibrations[ident] = got[0]
         else:
             missing[ident] = dataclasses.replace(job, kind="calibrate")
-    # longest first: a run's priority is its expected cost, a calibration's that of its chain (run_cost.py)
+    # The queue is kept here, not in Dask: Dask places a task on a worker when it is submitted, so a long run
+    # could wait behind a short one on a busy worker while the other idles. Whenever a worker thread is free it
+    # gets the ready job with the longest chain ahead of it: a run's own expected time, a calibration's plus
+    # that of its longest run (run_cost.py). A run is ready once its own calibration is there.
     cost = {key: run_cost(job, studies[job.study]) for key, job in todo.items()}
-    chain = {ident: run_cost(cal, studies[cal.study]) + max(cost[k] for k in waiting[ident])
-             for ident, cal in missing.items()}
-    ranks = [*cost.values(), *chain.values()]
+    ready = [(cost[key], "run", key) for ident in calibrations for key in waiting[ident]]
+    ready += [(run_cost(cal, studies[cal.study]) + max(cost[k] for k in waiting[ident]), "calibrate", ident)
+              for ident, cal in missing.items()]
     bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
     futures, n_cal = {}, 0
     running = as_completed()
 
-    def submit_runs(ident):
-        for key in waiting[ident]:
-            job = todo[key]
+    def dispatch():
+        free = max(1, sum(client.nthreads().values())) - sum(not f.done() for f in futures)
+        ready.sort(key=lambda r: r[0])
+        while free > 0 and ready:
+            _, what, item = ready.pop()
+            job = missing[item] if what == "calibrate" else todo[item]
             # a fresh dask key per submission (a retried job runs again), named after the batch
-            name = _dask_name(key, job, label)
+            name = _dask_name("calibrate" if what == "calibrate" else item, job, label)
             if bar:
-                bar.name(name, job.label)
-            fut = client.submit(execute, dataclasses.asdict(job), calibrations[ident], name, pure=False, key=name,
-                                priority=priority(cost[key], ranks))
-            futures[fut] = ("run", key)
+                bar.name(name, f"calibrate {job.method} {job.layer} {job.fidelity} s{job.seed}"
+                         if what == "calibrate" else job.label)
+            fut = client.submit(execute, dataclasses.asdict(job), None if what == "calibrate" else
+                                calibrations[ident_of(job)], name, pure=False, key=name)
+            futures[fut] = (what, item)
             running.add(fut)
+            free -= 1
     try:
-        for ident, cal in missing.items():
-            name = _dask_name("calibrate", cal, label)
-            if bar:
-                bar.name(name, f"calibrate {cal.method} {cal.layer} {cal.fidelity} s{cal.seed}")
-            fut = client.submit(execute, dataclasses.asdict(cal), None, name, pure=False, key=name,
-                                priority=priority(chain[ident], ranks))
-            futures[fut] = ("calibrate", ident)
-            running.add(fut)
-        for ident in calibrations:
-            submit_runs(ident)
+        dispatch()
         for fut in running:
             what, item = futures[fut]
             if bar:
@@ -276,22 +274,23 @@ def _run_jobs(client, todo, studies, progress, label):
                         _FAILURES[key] = error
                         if bar:
                             bar.advance()
-                    continue
-                study = studies[item[0]]
-                solver = runner.solver_module(item[2])
-                name, _ = runner._calibration_key(study, item[1], item[2], item[3], item[4], solver)
-                runner._cache_dir().mkdir(parents=True, exist_ok=True)
-                runner.write_json(runner._cache_dir() / name, data)
-                calibrations[item] = data
-                n_cal += 1
-                submit_runs(item)
-                continue
-            try:
-                payload = fut.result()
-            except Exception as exc:                      # a failed run is named and does not stop the others
-                _FAILURES[item] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                else:
+                    study = studies[item[0]]
+                    solver = runner.solver_module(item[2])
+                    name, _ = runner._calibration_key(study, item[1], item[2], item[3], item[4], solver)
+                    runner._cache_dir().mkdir(parents=True, exist_ok=True)
+                    runner.write_json(runner._cache_dir() / name, data)
+                    calibrations[item] = data
+                    n_cal += 1
+                    ready.extend((cost[key], "run", key) for key in waiting[item])
             else:
-                _store(item, payload)
+                try:
+                    payload = fut.result()
+                except Exception as exc:                  # a failed run is named and does not stop the others
+                    _FAILURES[item] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                else:
+                    _store(item, payload)
+            dispatch()
     except KeyboardInterrupt:
         for fut in futures:
             fut.cancel()

@@ -1,49 +1,43 @@
-"""A run's expected cost, to start the longest runs of a batch first.
+"""A run's expected cost in seconds, so that a batch starts its longest runs first.
 
 A batch on a few workers ends when its longest chain ends (a calibration, then the runs that use it). Taken
 in the order the report lists them, a stiff layer's runs start last and the batch waits for them on one core
-while the others are idle. Dask starts ready tasks by priority, so each job gets its expected cost as its
-priority (longest processing time first).
+while the others idle. compare/batch.py therefore hands the workers, whenever one is free, the longest job
+that is ready (longest processing time first).
 
-Both solvers step explicitly, so a run costs about (its model's size) x (its number of steps):
-- size: the specimen's volume over the resolution cubed (graded packings and meshes make the same share of
-  it in every layer, so the share drops out of the ordering);
-- steps: the pick's distance over its speed, divided by a stable step that is proportional to the resolution
-  over the rock's wave speed sqrt(E / rho).
-An indentation is costed to its depth limit: it stops at its first chip, but that is not known before.
-A femcut run is weighted at a tenth of a demcut run of the same size and steps: the default report's runs of
-layer b took 505 s (demcut's linear cut) against 50 s (femcut's), 2026-12-18. Nothing but the order of the
-runs depends on these numbers.
+Both solvers step explicitly with a stable step proportional to the resolution over the rock's wave speed
+c = sqrt(E / rho), on a model whose size goes as the resolution to the -3. A job's time is then scaled from
+one measured on the default case (layer b at coarse, 1 mm, from a fresh install on 2 idle cores,
+2026-12-18) by the pick's travel over its speed, by c, and by the resolution to the -4.
+An indentation is costed to its depth limit: it stops at its first chip, but when is not known before.
+Nothing but the order of the jobs depends on these numbers.
 """
 from __future__ import annotations
 
 import math
 
-# seconds are not predicted, only the order: relative weights per method (see above)
-METHOD_WEIGHT = {"dem": 1.0, "fem": 0.1}
-# a calibration (or a virtual lab test) runs on a small specimen: about a tenth of a linear cut at the same settings
-CALIBRATION_SHARE = 0.1
+# seconds per mm of pick travel, layer b at coarse (E 3.10 GPa, 2.75 g/cm3, 1 mm): demcut's linear cut took
+# 421 s for 20 mm and its indentation 79 s for 0.89 mm; femcut's 48 s for 20 mm and 77 s for 4.8 mm
+SECONDS_PER_MM = {("dem", "linear_cut"): 21.0, ("dem", "indentation"): 89.0,
+                  ("fem", "linear_cut"): 2.4, ("fem", "indentation"): 16.0}
+# a calibration, and (a third of it) one virtual lab test, at the same reference
+CALIBRATION_S = {"dem": 49.0, "fem": 54.0}
+REFERENCE = {"wave_speed_m_s": math.sqrt(3.10e9 / 2750.0), "resolution_mm": 1.0,
+             "velocity_m_s": {"linear_cut": 1.0, "indentation": 0.5}}
 
 
 def run_cost(job, study):
-    """A relative cost of `job` (a compare.batch.Job): larger runs longer."""
+    """The expected seconds of `job` (a compare.batch.Job) on one core."""
     lay = study.layer(job.layer)
-    lab_like = job.kind in ("calibrate", "lab")
-    test = "linear_cut" if lab_like else job.test
-    cfg = study.test_setup(test, job.fidelity)
-    res = cfg["resolution_mm"] * 1e-3
-    if test == "indentation":
-        box, distance = cfg["specimen_mm"], cfg["max_depth_mm"] * 1e-3
-    else:
-        box, distance = cfg["block_mm"], cfg["travel_mm"] * 1e-3
-    velocity = job.velocity or cfg["velocity_m_s"]
-    size = math.prod(b * 1e-3 for b in box) / res ** 3
     wave_speed = math.sqrt(lay.e_gpa * 1e9 / (lay.density_g_cm3 * 1e3))
-    steps = distance / velocity * wave_speed / res
-    cost = METHOD_WEIGHT.get(job.method, 1.0) * size * steps
-    return cost * CALIBRATION_SHARE if lab_like else cost
-
-
-def priority(cost, costs):
-    """Dask's integer priority (higher starts first): the cost's rank among `costs`."""
-    return sorted(costs).index(cost)
+    test = job.test if job.test in ("indentation", "linear_cut") else "linear_cut"
+    cfg = study.test_setup(test, job.fidelity)
+    scale = wave_speed / REFERENCE["wave_speed_m_s"] * (REFERENCE["resolution_mm"] / cfg["resolution_mm"]) ** 4
+    if job.kind == "calibrate":
+        return CALIBRATION_S.get(job.method, 60.0) * scale
+    if job.kind == "lab":
+        return CALIBRATION_S.get(job.method, 60.0) / 3.0 * scale
+    travel_mm = cfg["max_depth_mm"] if test == "indentation" else cfg["travel_mm"]
+    velocity = job.velocity or cfg["velocity_m_s"]
+    rate = SECONDS_PER_MM.get((job.method, test), SECONDS_PER_MM[("dem", test)])
+    return rate * travel_mm * REFERENCE["velocity_m_s"][test] / velocity * scale

@@ -94,29 +94,30 @@ def test_each_running_solver_reports_its_progress_to_the_caller(fake, client):
     assert {m["job"] for m in seen if m.get("finished")} == jobs_seen
 
 
-def test_the_longest_runs_start_first(fake, client, monkeypatch):
-    """Each job goes to Dask with its expected cost's rank as its priority: the stiff layer's linear cut (the
-    longest: most steps) above the soft layer's, every run above its own calibration's share, and a
-    calibration at the rank of its longest chain."""
-    from compare.run_cost import run_cost
-    from compare.case import load_study
-    study = load_study(STUDY)
-    seen = {}
-    submit = client.submit
+def test_the_longest_jobs_start_first(fake, monkeypatch):
+    """A free worker gets the ready job with the longest chain: here, on one worker thread, the stiff layer's
+    calibration (its runs are the longest), then its runs longest first, then the soft layer's."""
+    from distributed import Client
 
-    def recording(fn, fields, cal, name, **kw):
-        seen[(fields["kind"], fields["layer"], fields["test"])] = kw["priority"]
-        return submit(fn, fields, cal, name, **kw)
-    monkeypatch.setattr(client, "submit", recording)
+    from compare.case import load_study
+    from compare.run_cost import run_cost
+    study = load_study(STUDY)
+    order = []
+    original = batch._execute
+
+    def recording(fields, cal):
+        order.append((fields["kind"], fields["layer"], fields["test"]))
+        return original(fields, cal)
+    monkeypatch.setattr(batch, "_execute", recording)
     jobs = [batch.Job.make("run", STUDY, layer, "dem", test, "smoke")
             for layer in ("b", "aD") for test in ("indentation", "linear_cut")]
-    results, stats = batch.run_batch(jobs, client=client, progress=False)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as one:
+        results, stats = batch.run_batch(jobs, client=one, progress=False)
     assert stats["failed"] == 0 and stats["calibrations"] == 2
-    costs = {(j.layer, j.test): run_cost(j, study) for j in jobs}
-    ranked = sorted(costs, key=costs.get)
-    assert [seen[("run", *k)] for k in ranked] == sorted(seen[("run", *k)] for k in ranked)
-    assert seen[("run", "aD", "linear_cut")] > seen[("run", "b", "linear_cut")]
-    assert seen[("calibrate", "aD", "indentation")] > seen[("calibrate", "b", "indentation")]
+    runs = sorted((j for j in jobs if j.layer == "aD"), key=lambda j: -run_cost(j, study))
+    assert order[:3] == [("calibrate", "aD", "indentation")] + [("run", "aD", j.test) for j in runs]
+    assert order[3][:2] == ("calibrate", "b")
+    assert run_cost(jobs[3], study) > 4 * run_cost(jobs[1], study)     # aD's cut: stiffer, more steps
 
 
 def test_a_failed_calibration_fails_its_runs_and_not_the_others(fake, client, monkeypatch):
