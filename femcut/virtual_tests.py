@@ -52,8 +52,14 @@ class TestResult:
     joint_elements: int = 0
 
 
-def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=50, u0=0.0):
+def _load_until_drop(sim, loaded, axis, length, max_strain, stop_fraction, chunk=5, u0=0.0):
     """Step until the load drops below stop_fraction of its peak or max_strain is passed.
+
+    The load is sampled every `chunk` steps, and the strength is the largest sample. Sampled every 50 steps,
+    the peaks of the rate check's four UCS tests were 0.4-1.1 % off the Drucker-Prager onset, above it where
+    the curve fell gently past its peak and below it where it fell steeply, so the check's slope came out
+    12.5 % low. Every 5 steps costs no measurable time (a coarse UCS of b: about 3 s either way, 21.373 MPa
+    against 21.327 MPa every 50 steps).
 
     The load is what the supports push with on the loaded nodes, -f_int = res there (the nodes move at
     the prescribed velocity, so inertia does not enter); compression of the specimen counts positive.

@@ -48,10 +48,15 @@ def test_p_wave_arrival_in_a_bar(rock):
 
 
 def test_elastic_ucs_slope_is_young(rock):
-    """Frictionless platens on a P1 cylinder: homogeneous uniaxial stress, the slope is E exactly up to
-    the quasi-static loading (25 wave transits to the target strain, damping 0.7): 1 % band."""
-    r = ucs_test(rock, VirtualTestSetup(ucs_element=8e-3), elastic=True, max_strain=0.012)
-    assert abs(r.young / rock.young - 1) < 0.01, r.young
+    """Frictionless platens on a P1 cylinder: homogeneous uniaxial stress, so the slope is E up to the loading's
+    dynamic error. Local damping (0.7) resists the nodes' motion while the specimen is being loaded, so the slope
+    is low at the virtual tests' 25 wave transits to the target strain and converges to E as the loading slows
+    (measured with the load sampled every step: -1.08 % at 25 transits, -0.42 % at 50, -0.14 % at 100; with
+    damping 0.3, -0.26 % at 25). Sampled every 50 steps, the 25-transit slope aliased to -0.74 %."""
+    err = [ucs_test(rock, VirtualTestSetup(ucs_element=8e-3, transits=t), elastic=True, max_strain=0.012).young
+           / rock.young - 1 for t in (25, 100)]
+    assert -0.02 < err[0] < 0, err
+    assert abs(err[1]) < 0.003 and abs(err[1]) < abs(err[0]) / 4, err
 
 
 def test_energy_balance_prescribed_compression(rock):
