@@ -5,8 +5,10 @@ conditions and mechanisms). Each job has a key, the hash of everything that chan
 result is cached on the caller's disk under that key, so that
 - jobs with the same inputs share one run;
 - an interrupted batch resumes without re-running what finished;
-- a cluster needs no shared disk: a worker runs in a private folder and sends back the result and its
-  small files (result.json, history.csv), which the caller stores.
+- a cluster needs no shared disk: a worker runs in a folder of its own and sends back the result and its
+  small files (result.json, history.csv), which the caller stores;
+- a run whose worker died goes on from its last periodic checkpoint (the solvers write one every few
+  minutes into that folder, `partial_dir`) when the batch runs again.
 Calibrations are made first (one per layer, method, fidelity and seed) and sent with each run, so that no
 worker calibrates on its own. Whenever a worker is free it gets the longest ready job (run_cost.py); a run is
 ready as soon as its own calibration is there. A failed job is reported with its error and does not stop the others; a failed calibration
@@ -17,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -96,6 +99,8 @@ def _execute(job_fields, calibration):
                  for k, v in job_fields.items()})
     study = load_study(job.study)
     t0 = time.monotonic()
+    if job.kind == "run":
+        return _execute_run(runner, study, job, calibration, t0)
     with tempfile.TemporaryDirectory(prefix="rockcut-job-") as tmp:
         out = Path(tmp) / "run"
         out.mkdir()
@@ -104,16 +109,52 @@ def _execute(job_fields, calibration):
         if job.kind == "calibrate":
             data, _ = runner.calibration(study, job.layer, job.method, job.fidelity, job.seed, out, _quiet)
             return {"result": data, "files": {}, "wall_s": time.monotonic() - t0}
-        if job.kind == "lab":
-            result = runner.run_lab(study, job.layer, job.method, job.test, job.fidelity, out, job.seed, _quiet,
-                                    dict(job.conditions), dict(job.mechanisms))
-        else:
-            result = runner.run_test(study, job.layer, job.method, job.test, job.fidelity, out, job.velocity,
-                                     job.seed, job.elastic, False, _quiet, dict(job.conditions), dict(job.mechanisms))
-        # the VTK snapshots too: a cluster has no shared disk, and the report renders them
-        files = {p.name: p.read_text() for p in out.iterdir() if p.suffix in (".json", ".csv", ".vtu")}
-        return {"result": json.loads(json.dumps(result, default=str)), "files": files,
-                "wall_s": time.monotonic() - t0}
+        result = runner.run_lab(study, job.layer, job.method, job.test, job.fidelity, out, job.seed, _quiet,
+                                dict(job.conditions), dict(job.mechanisms))
+        return _payload(out, result, t0)
+
+
+def _payload(out, result, t0):
+    # the VTK snapshots too: a cluster has no shared disk, and the report renders them
+    files = {p.name: p.read_text() for p in out.iterdir() if p.suffix in (".json", ".csv", ".vtu")}
+    return {"result": json.loads(json.dumps(result, default=str)), "files": files, "wall_s": time.monotonic() - t0}
+
+
+def partial_dir(key):
+    """Where a run works on the worker's disk until it is done: its periodic checkpoints live there, so a run
+    whose worker died (the report stopped with Ctrl-C, a cluster shut down, a machine rebooted) goes on from
+    its last checkpoint when the batch runs again, instead of from the start."""
+    return cache_dir() / "partial" / key
+
+
+def _execute_run(runner, study, job, calibration, t0):
+    args = (study, job.layer, job.method, job.test, job.fidelity)
+    extra = dict(velocity=job.velocity, seed=job.seed, elastic=job.elastic)
+    conditions, mechanisms = dict(job.conditions), dict(job.mechanisms)
+    key = runner.run_key(*args, **extra, conditions=conditions, mechanisms=mechanisms)
+    out = partial_dir(key)
+
+    def run(resume):
+        out.mkdir(parents=True, exist_ok=True)
+        if calibration is not None:
+            runner.write_json(out / "calibration.json", calibration)
+        if resume:
+            # what the run would have written had it been stopped with Ctrl-C: binds the checkpoint to its inputs
+            runner.write_json(out / "result.json", {"input_hash": key, "interrupted": True})
+        return runner.run_test(*args, out, job.velocity, job.seed, job.elastic, resume, _quiet, conditions, mechanisms,
+                               overwrite=not resume)
+    resume = (out / "checkpoint.npz").is_file()
+    try:
+        result = run(resume)
+    except RockcutError:
+        if not resume:
+            raise
+        shutil.rmtree(out, ignore_errors=True)      # a checkpoint it cannot take: start again
+        result = run(False)
+    payload = _payload(out, result, t0)
+    payload["resumed"] = resume
+    shutil.rmtree(out, ignore_errors=True)
+    return payload
 
 
 def cache_dir():

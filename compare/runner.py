@@ -386,6 +386,29 @@ def _start(study, layer, method, fidelity, seed, out_dir, result_name, key, resu
     return None, started, cal_data, material
 
 
+def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, conditions, mechanisms):
+    """Every input of a run, checked: (solver, pick, set-up, set-up table, mechanisms, input hash)."""
+    check_run_args(method, test, velocity, seed)
+    lay = study.layer(layer)
+    study.test_setup(test, fidelity)
+    solver = solver_module(method)
+    refusals(study, method, solver, test, fidelity)
+    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method)
+    mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick.tip_radius)
+    key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
+                     mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
+                                                                                     seed, solver)[1],
+                     solver_code=code_fingerprint(solver))
+    return solver, pick, setup, cfg, mechs, key
+
+
+def run_key(study, layer, method, test, fidelity, velocity=None, seed=0, elastic=False, conditions=None,
+            mechanisms=None):
+    """The input hash that run_test writes into result.json (and binds --resume to)."""
+    return _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, dict(conditions or {}),
+                       dict(mechanisms or {}))[-1]
+
+
 def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=0, elastic=False, resume=False,
              log=print, conditions=None, mechanisms=None, overwrite=False):
     """Run `test` on `layer` with `method`; write result.json and history.csv.
@@ -394,18 +417,10 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     the physics that reads them. Every input is checked before any work starts.
     """
     conditions, mechanisms = dict(conditions or {}), dict(mechanisms or {})
-    check_run_args(method, test, velocity, seed)
+    solver, pick, setup, cfg, mechs, key = _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic,
+                                                       conditions, mechanisms)
     lay = study.layer(layer)
-    study.test_setup(test, fidelity)
-    solver = solver_module(method)
     out_dir = Path(out_dir)
-    refusals(study, method, solver, test, fidelity)
-    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method)
-    mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick.tip_radius)
-    key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
-                     mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
-                                                                                     seed, solver)[1],
-                     solver_code=code_fingerprint(solver))
     finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "result.json",
                                                    key, resume, overwrite, log)
     if finished is not None:

@@ -3,7 +3,8 @@
 Both share one driver: build (or resume) the simulation, run compiled chunks of `record_every`
 steps, record the chunk-mean pick reaction, find fragments every few chunks, write VTK snapshots at
 a few displacements, call `progress`, and on Ctrl-C write `checkpoint.npz` and return the partial
-result (interrupted=True).
+result (interrupted=True). With an output folder the checkpoint is also written every CHECKPOINT_EVERY_S
+of wall time (a killed process resumes from it), and removed when the run finishes.
 """
 from __future__ import annotations
 
@@ -27,6 +28,9 @@ from .mechanisms.confinement import UPDATE_EVERY
 from .walls import pick_distance
 
 FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
+# with an output folder, the checkpoint is also written every this many seconds of wall time, so that a process
+# that is killed (not only one stopped with Ctrl-C) resumes with at most this much lost
+CHECKPOINT_EVERY_S = 300.0
 
 
 def _pick_top_radius(pick, height, s_low=None):
@@ -101,6 +105,7 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
     chunk_no = len(hist["displacement"])
     loose0 = np.zeros(sim.n, bool)
     loose0[np.asarray(meta.get("loose0", []), np.int64)] = True
+    saved_at = time.time()
     try:
         while sim.step < total_steps:
             n = min(record_every, total_steps - sim.step)
@@ -141,13 +146,22 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 if drop_fraction is not None and fc < (1.0 - drop_fraction) * max(hist["fc"]):
                     meta["stopped_by"] = "force drop"
                     break
+            if out is not None and time.time() - saved_at >= CHECKPOINT_EVERY_S:
+                _save_checkpoint(out, sim, hist, meta, t_prev + time.time() - t0)
+                saved_at = time.time()
     except KeyboardInterrupt:
         interrupted = True
         if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            meta["wall_s"] = t_prev + time.time() - t0
-            checkpoint.save(out / "checkpoint.npz", sim, hist, meta)
+            _save_checkpoint(out, sim, hist, meta, t_prev + time.time() - t0)
+    if not interrupted and out is not None:
+        (out / "checkpoint.npz").unlink(missing_ok=True)      # finished: nothing to resume
     return interrupted, t_prev + time.time() - t0
+
+
+def _save_checkpoint(out, sim, hist, meta, wall):
+    out.mkdir(parents=True, exist_ok=True)
+    meta["wall_s"] = wall
+    checkpoint.save(out / "checkpoint.npz", sim, hist, meta)
 
 
 def _result(sim, hist, meta, wall, interrupted, info, out_dir):

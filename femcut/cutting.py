@@ -26,6 +26,9 @@ from .simulation import Simulation
 
 SAMPLE_TRAVEL = 0.01e-3     # pick travel per recorded sample
 SAMPLES_PER_CHUNK = 10      # samples per compiled call: fragments (chips) are found between calls, every 0.1 mm
+# with an output folder, the checkpoint is also written every this many seconds of wall time, so that a process
+# that is killed (not only one stopped with Ctrl-C) resumes with at most this much lost
+CHECKPOINT_EVERY_S = 300.0
 
 
 @dataclasses.dataclass
@@ -107,7 +110,9 @@ def _apply_mechanisms(sim, mech, elastic, size):
 # ------------------------------------------------------------------------------------------------ driver
 def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progress, resume, key, snapshots,
            stop_on_drop=None, n_bodies, mechanisms=()):
-    """Chunk loop shared by both tests: progress, fragments, snapshots, Ctrl-C checkpoint, resume."""
+    """Chunk loop shared by both tests: progress, fragments, snapshots, Ctrl-C checkpoint, resume. With an
+    output folder the checkpoint is also written every CHECKPOINT_EVERY_S of wall time (a killed process
+    resumes from it), and removed when the run finishes."""
     t0 = time.perf_counter()
     hist = {k: [] for k in ("t", "travel", "fx", "fy", "fz", "eroded", "fragments", "chips", "ct", "cs")}
     out_dir = Path(out_dir) if out_dir is not None else None
@@ -128,6 +133,7 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
     snap_at = [total_travel * (i + 1) / snapshots for i in range(snapshots)]
     snaps_done = sum(1 for s in snap_at if hist["travel"] and hist["travel"][-1] >= s)
     interrupted, stopped_by_drop = False, False
+    saved_at = time.perf_counter()
     try:
         while sim.acc[ex.ACC_TRAVEL] < total_travel:
             rows = sim.run_chunk(chunk, sample_every)
@@ -156,11 +162,17 @@ def _drive(sim: Simulation, *, total_travel, speed, to_contract, out_dir, progre
             if stop_on_drop is not None and stop_on_drop(hist):
                 stopped_by_drop = True
                 break
+            if out_dir is not None and time.perf_counter() - saved_at >= CHECKPOINT_EVERY_S:
+                checkpoint.save(out_dir, key, sim.state(), {**hist, "wall": wall_before + time.perf_counter() - t0},
+                                mechanisms)
+                saved_at = time.perf_counter()
     except KeyboardInterrupt:
         interrupted = True
     wall = wall_before + time.perf_counter() - t0
     if interrupted and out_dir is not None:
         checkpoint.save(out_dir, key, sim.state(), {**hist, "wall": wall}, mechanisms)
+    if not interrupted and out_dir is not None:
+        (out_dir / checkpoint.NAME).unlink(missing_ok=True)   # finished: nothing to resume
     if out_dir is not None and not interrupted and snaps_done < snapshots:
         write_vtu(out_dir / f"femcut_{snaps_done:02d}_final.vtu", sim)
     fc, fn, fs = to_contract(np.array(hist["fx"]), np.array(hist["fy"]), np.array(hist["fz"]))

@@ -31,4 +31,5 @@ def fake(monkeypatch, tmp_path):
     monkeypatch.setenv("ROCKCUT_CACHE", str(tmp_path / "cache"))
     fake_solver.CALLS["calibrate"] = 0
     fake_solver.INTERRUPT_AT["step"] = None
+    fake_solver.KILL_AT["step"] = None
     return fake_solver

@@ -2,6 +2,8 @@
 plumbing (calibration cache, result.json, history.csv, interrupt, resume) is tested without a real solver."""
 from dataclasses import dataclass, field
 
+from pathlib import Path
+
 import numpy as np
 
 __version__ = "test"
@@ -191,11 +193,27 @@ def _history(n, travel, scale):
     return d, fc
 
 
+# a "killed" linear cut: at this step it writes its checkpoint (as the solvers do every few minutes) and raises
+# Killed, which is not a KeyboardInterrupt, so nothing else is written (as when a worker process dies)
+KILL_AT = {"step": None}
+RESUMED_FROM = {"step": None}
+
+
+class Killed(Exception):
+    pass
+
+
 def run_linear_cut(material, pick, setup, *, mechanisms=(), out_dir=None, progress=None, resume=False, elastic=False):
     n = 1001
     d, fc = _history(n, setup.travel, material.strength_scale * force_factor(mechanisms))
     stop = n
     interrupted = False
+    ckpt = Path(out_dir) / "checkpoint.npz" if out_dir else None
+    held = np.load(ckpt) if resume and ckpt and ckpt.is_file() else None
+    RESUMED_FROM["step"] = int(held["step"]) if held is not None and "step" in held.files else None
+    if KILL_AT["step"] is not None and ckpt is not None:
+        np.savez(ckpt, key=np.array("fake"), step=KILL_AT["step"])
+        raise Killed
     if INTERRUPT_AT["step"] is not None and not resume:
         stop, interrupted = INTERRUPT_AT["step"], True
     if progress:

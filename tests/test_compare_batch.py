@@ -134,3 +134,21 @@ def test_a_failed_calibration_fails_its_runs_and_not_the_others(fake, client, mo
     assert results[1]["result"] is None
     assert results[1]["error"].startswith("calibration failed: RuntimeError: calibration diverged")
     assert stats["failed"] == 1 and stats["calibrations"] == 1
+
+
+def test_a_run_whose_worker_died_goes_on_from_its_checkpoint(fake, client):
+    """The first attempt dies after its solver wrote a checkpoint (no Ctrl-C, so nothing else is written): the
+    next batch resumes the run from it in the same work folder, and clears the folder once the run is done."""
+    job = batch.Job.make("run", STUDY, "b", "dem", "linear_cut", "smoke")
+    fake.KILL_AT["step"] = 400
+    results, stats = batch.run_batch([job], client=client, progress=False)
+    assert stats["failed"] == 1 and "Killed" in results[0]["error"]
+    from compare import runner
+    from compare.case import load_study
+    key = runner.run_key(load_study(STUDY), "b", "dem", "linear_cut", "smoke")
+    assert (batch.partial_dir(key) / "checkpoint.npz").is_file()
+    fake.KILL_AT["step"] = None
+    results, stats = batch.run_batch([job], client=client, progress=False)
+    assert stats["failed"] == 0 and results[0]["result"]["fmax_kn"] > 0
+    assert fake.RESUMED_FROM["step"] == 400
+    assert not batch.partial_dir(key).exists()

@@ -185,6 +185,33 @@ def test_interrupt_and_resume(tmp_path):
     np.testing.assert_allclose(rest.force_cutting, full.force_cutting, rtol=1e-6, atol=1e-6 * abs(full.force_cutting).max())
 
 
+def test_a_killed_run_resumes_from_its_periodic_checkpoint(tmp_path, monkeypatch):
+    """A process that dies without Ctrl-C (killed, out of memory) writes no checkpoint at the end: it resumes
+    from the last periodic one. Here a checkpoint after every chunk, and an exception other than
+    KeyboardInterrupt in the 5th chunk's progress call, so the 4th chunk's checkpoint is the last."""
+    from demcut import cutting
+    monkeypatch.setattr(cutting, "CHECKPOINT_EVERY_S", 0.0)
+    st = LinearCutSetup(resolution=2e-3, travel=3e-3, record_every=500)
+    full = run_linear_cut(MAT, Pick(), st)
+
+    class Killed(Exception):
+        pass
+    calls = {"n": 0}
+
+    def kill(step, total, d, f, el):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise Killed
+
+    with pytest.raises(Killed):
+        run_linear_cut(MAT, Pick(), st, out_dir=tmp_path, progress=kill)
+    assert (tmp_path / "checkpoint.npz").exists()
+    rest = run_linear_cut(MAT, Pick(), st, out_dir=tmp_path, resume=True)
+    assert not rest.interrupted and rest.steps == full.steps
+    assert not (tmp_path / "checkpoint.npz").exists()            # finished: nothing left to resume
+    np.testing.assert_allclose(rest.force_cutting, full.force_cutting, rtol=1e-6, atol=1e-6 * abs(full.force_cutting).max())
+
+
 def test_modulus_scales_with_contact_modulus():
     # E of the assembly is linear in the contact/bond modulus (the calibration relies on it): 3 %
     a = ucs_test(MAT, 2e-3, "smoke", elastic=True, max_strain=1.5e-3)

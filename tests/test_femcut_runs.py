@@ -69,3 +69,29 @@ def test_ctrl_c_writes_a_checkpoint_and_resume_finishes_the_same_run(tmp_path):
     # resumed = uninterrupted (deterministic kernels, full state in the checkpoint)
     ref = femcut.run_indentation(rock_b(), Pick(), setup)
     np.testing.assert_allclose(full.force_cutting, ref.force_cutting, rtol=1e-9, atol=1e-6)
+
+
+def test_a_killed_run_resumes_from_its_periodic_checkpoint(tmp_path, monkeypatch):
+    """A process that dies without Ctrl-C writes no checkpoint at the end: it resumes from the last periodic
+    one (here after every chunk; the exception in the 3rd progress call is not a KeyboardInterrupt)."""
+    from femcut import cutting
+
+    class Killed(Exception):
+        pass
+    calls = []
+
+    def kill_on_third(step, total, disp, force, elapsed):
+        calls.append(disp)
+        if len(calls) == 3:
+            raise Killed
+
+    monkeypatch.setattr(cutting, "CHECKPOINT_EVERY_S", 0.0)
+    setup = IndentationSetup(resolution=2e-3, max_depth=0.6e-3, stop_after_drop=False)
+    with pytest.raises(Killed):
+        femcut.run_indentation(rock_b(), Pick(), setup, out_dir=tmp_path, progress=kill_on_third)
+    assert (tmp_path / "checkpoint.npz").exists()
+    full = femcut.run_indentation(rock_b(), Pick(), setup, out_dir=tmp_path, resume=True)
+    assert not full.interrupted and full.displacement[-1] >= setup.max_depth
+    assert not (tmp_path / "checkpoint.npz").exists()
+    ref = femcut.run_indentation(rock_b(), Pick(), setup)
+    np.testing.assert_allclose(full.force_cutting, ref.force_cutting, rtol=1e-9, atol=1e-6)
