@@ -28,6 +28,8 @@ from .errors import RockcutError
 from .provenance import input_hash
 
 CONNECT_TIMEOUT_S = 10
+# with nothing finished, this often a new look for free worker threads (a cluster's workers may join later)
+DISPATCH_POLL_S = 5.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -254,7 +256,7 @@ _FAILURES = {}
 
 
 def _run_jobs(client, todo, studies, progress, label):
-    from distributed import as_completed
+    from distributed import wait
 
     from . import runner
     from .run_cost import run_cost
@@ -282,7 +284,7 @@ def _run_jobs(client, todo, studies, progress, label):
               for ident, cal in missing.items()]
     bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
     futures, n_cal = {}, 0
-    running = as_completed()
+    running = set()
 
     def dispatch():
         free = max(1, sum(client.nthreads().values())) - sum(not f.done() for f in futures)
@@ -300,37 +302,48 @@ def _run_jobs(client, todo, studies, progress, label):
             futures[fut] = (what, item)
             running.add(fut)
             free -= 1
+
+    def finished():
+        """The futures that have ended; every DISPATCH_POLL_S without one, a new look for free workers (a
+        cluster's workers may join after the batch has started)."""
+        while True:
+            try:
+                return wait(list(running), timeout=DISPATCH_POLL_S, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                dispatch()
     try:
         dispatch()
-        for fut in running:
-            what, item = futures[fut]
-            if bar:
-                bar.advance()
-            if what == "calibrate":
-                try:
-                    data = fut.result()["result"]
-                except Exception as exc:               # its runs fail with its error; the others go on
-                    error = f"calibration failed: {type(exc).__name__}: {exc}".splitlines()[0]
-                    for key in waiting[item]:
-                        _FAILURES[key] = error
-                        if bar:
-                            bar.advance()
+        while running:
+            for fut in finished():
+                running.discard(fut)
+                what, item = futures[fut]
+                if bar:
+                    bar.advance()
+                if what == "calibrate":
+                    try:
+                        data = fut.result()["result"]
+                    except Exception as exc:               # its runs fail with its error; the others go on
+                        error = f"calibration failed: {type(exc).__name__}: {exc}".splitlines()[0]
+                        for key in waiting[item]:
+                            _FAILURES[key] = error
+                            if bar:
+                                bar.advance()
+                    else:
+                        study = studies[item[0]]
+                        solver = runner.solver_module(item[2])
+                        name, _ = runner._calibration_key(study, item[1], item[2], item[3], item[4], solver)
+                        runner._cache_dir().mkdir(parents=True, exist_ok=True)
+                        runner.write_json(runner._cache_dir() / name, data)
+                        calibrations[item] = data
+                        n_cal += 1
+                        ready.extend((cost[key], "run", key) for key in waiting[item])
                 else:
-                    study = studies[item[0]]
-                    solver = runner.solver_module(item[2])
-                    name, _ = runner._calibration_key(study, item[1], item[2], item[3], item[4], solver)
-                    runner._cache_dir().mkdir(parents=True, exist_ok=True)
-                    runner.write_json(runner._cache_dir() / name, data)
-                    calibrations[item] = data
-                    n_cal += 1
-                    ready.extend((cost[key], "run", key) for key in waiting[item])
-            else:
-                try:
-                    payload = fut.result()
-                except Exception as exc:                  # a failed run is named and does not stop the others
-                    _FAILURES[item] = f"{type(exc).__name__}: {exc}".splitlines()[0]
-                else:
-                    _store(item, payload)
+                    try:
+                        payload = fut.result()
+                    except Exception as exc:                  # a failed run is named and does not stop the others
+                        _FAILURES[item] = f"{type(exc).__name__}: {exc}".splitlines()[0]
+                    else:
+                        _store(item, payload)
             dispatch()
     except KeyboardInterrupt:
         for fut in futures:

@@ -152,3 +152,33 @@ def test_a_run_whose_worker_died_goes_on_from_its_checkpoint(fake, client):
     assert stats["failed"] == 0 and results[0]["result"]["fmax_kn"] > 0
     assert fake.RESUMED_FROM["step"] == 400
     assert not batch.partial_dir(key).exists()
+
+
+def test_a_worker_that_joins_later_gets_work(fake, monkeypatch):
+    """The caller keeps the queue, so it must hand work to a worker that joins a running batch, not only when a
+    job ends: two 2-second jobs, one worker at the start and a second after 0.3 s, run side by side."""
+    import threading
+    import time
+
+    from distributed import Client, LocalCluster, get_worker
+    monkeypatch.setattr(batch, "DISPATCH_POLL_S", 0.1)
+    ran = []
+    original = batch._execute
+
+    def slow(fields, cal):
+        start = time.monotonic()
+        time.sleep(2.0)
+        ran.append((get_worker().address, start, time.monotonic()))
+        return original(fields, cal)
+    monkeypatch.setattr(batch, "_execute", slow)
+    jobs = [batch.Job.make("run", STUDY, "b", "dem", "indentation", "smoke", seed=s) for s in (0, 1)]
+    from compare.case import load_study
+    from compare import runner
+    for s in (0, 1):      # calibrated beforehand: the two runs are the batch's only jobs
+        runner.calibration(load_study(STUDY), "b", "dem", "smoke", s, log=lambda *a: None)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as c:
+        threading.Timer(0.3, lambda: cluster.scale(2)).start()
+        results, stats = batch.run_batch(jobs, client=c, progress=False)
+    assert stats["failed"] == 0 and len({w for w, _, _ in ran}) == 2
+    assert max(t0 for _, t0, _ in ran) < min(t1 for _, _, t1 in ran)   # side by side, not one after the other
