@@ -11,8 +11,8 @@ result is cached on the caller's disk under that key, so that
   minutes into that folder, `partial_dir`) when the batch runs again.
 Calibrations are made first (one per layer, method, fidelity and seed) and sent with each run, so that no
 worker calibrates on its own. Whenever a worker is free it gets the longest ready job (run_cost.py); a run is
-ready as soon as its own calibration is there. A failed job is reported with its error and does not stop the others; a failed calibration
-fails its runs with its error.
+ready as soon as its own calibration is there. A failed job is reported with its error and does not stop the
+others; a failed calibration fails its runs with its error.
 """
 from __future__ import annotations
 
@@ -154,7 +154,6 @@ def _execute_run(runner, study, job, calibration, t0):
         shutil.rmtree(out, ignore_errors=True)      # a checkpoint it cannot take: start again
         result = run(False)
     payload = _payload(out, result, t0)
-    payload["resumed"] = resume
     shutil.rmtree(out, ignore_errors=True)
     return payload
 
