@@ -98,3 +98,18 @@ def test_elastic_cone_check_recovers_sneddon():
     assert bad["exponent"] == pytest.approx(1.5, abs=1e-6) and not bad["within"]
     assert elastic_cone_check(d[:100], exact[:100], young=3.1e9, poisson=0.22, tip_angle_deg=80.0,
                               tip_radius=r_t) is None       # never reached 3 mm
+
+
+def test_split_disc_reference_is_converged_and_its_intact_disc_is_eq2():
+    """The half-disc expectation of a Brazilian disc split along its loaded diameter: the intact disc's centre
+    tension is Eq. 2's to 3 % under a narrow strip, the ratio is converged in the mesh to 1 %, the arc's
+    midpoint is the upper end, and a wider strip raises both ends (it spreads the load into the corners)."""
+    from compare.verification import split_disc_ratios
+    coarse = split_disc_ratios(6.0, 0.25, 0.1, rings=20)
+    fine = split_disc_ratios(6.0, 0.25, 0.1, rings=40)
+    assert abs(fine["intact_over_eq2"] - 1.0) < 0.03
+    assert abs(coarse["arc_midpoint"] / fine["arc_midpoint"] - 1.0) < 0.01
+    assert abs(coarse["near_load"] / fine["near_load"] - 1.0) < 0.01
+    assert fine["near_load"] < fine["arc_midpoint"] < 1.0
+    wide = split_disc_ratios(10.0, 0.25, 0.1, rings=20)
+    assert wide["arc_midpoint"] > coarse["arc_midpoint"] and wide["near_load"] > coarse["near_load"]

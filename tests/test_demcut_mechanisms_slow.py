@@ -121,17 +121,27 @@ def test_single_joint_ucs_against_jaeger(layer_b):
 
 @pytest.mark.slow
 def test_brazilian_with_joint_along_loaded_diameter(layer_b):
-    # a joint (no tensile strength, no cohesion) along the loaded diameter: the disc has nothing to split.
-    # Bound: under a quarter of the intact BTS. It is this project's, not the issue's (which gives none), and
-    # doubtful: the two half-discs still carry load until a corner crushes or a half splits. demcut gives
-    # 0.72 of intact (15 Dec), femcut 0.24: the methods disagree by 3x and there is no closed form yet.
+    # A joint without tension or cohesion along the loaded diameter opens at once, and the disc carries load as
+    # two half-discs bent by the load on their flat sides. The elastic first-crack expectation
+    # (compare.verification.split_disc_ratios) puts the Eq. 2 strength between the load at which the tension
+    # one grain (0.125 R) from the loaded ends reaches the strength and the load at which the outer arc's
+    # midpoint does. A flat platen on a disc 16 grains across touches one to three grains, so the loaded arc's
+    # half-angle is taken as 3 to 10 deg: 0.26 to 0.61 of intact. The test allows 25 % beyond either end, as
+    # for Jaeger. nu is Table 3's 0.22 (the ratio moves by under 0.1 % over nu 0.2-0.3).
+    from compare.verification import split_disc_ratios
+    from demcut.virtual_tests import SPECIMEN_DIAMETERS
+    D = SPECIMEN_DIAMETERS["coarse"][1] * RES
+    near = RES / (D / 2)
+    low = split_disc_ratios(3.0, 0.22, near)["near_load"]
+    high = split_disc_ratios(10.0, 0.22, near)["arc_midpoint"]
     intact = virtual_test(layer_b, "bts", resolution=RES, fidelity=FID).peak
-    D = 16 * RES            # SPECIMEN_DIAMETERS["coarse"][1]
     jd = virtual_test(layer_b, "bts", mechanisms=(Joints(1.0, dip_deg=90.0, strike_deg=0.0, offset=D / 2),),
                       resolution=RES, fidelity=FID)
+    ratio = jd.peak / intact
     print(f"joint along the loaded diameter: BTS {jd.peak / 1e6:.3f} MPa, intact {intact / 1e6:.3f} MPa, "
-          f"ratio {jd.peak / intact:.3f} ({jd.info['joint_bonds']} joint bonds)")
-    assert jd.peak < 0.25 * intact
+          f"ratio {ratio:.3f} ({jd.info['joint_bonds']} joint bonds); half-disc expectation {low:.3f} to "
+          f"{high:.3f}")
+    assert 0.75 * low <= ratio <= 1.25 * high, (ratio, low, high)
 
 
 @pytest.mark.slow

@@ -101,19 +101,25 @@ def test_single_joint_ucs_follows_jaeger_within_15_percent():
 
 
 @pytest.mark.slow
-def test_brazilian_disc_with_a_joint_along_the_loaded_diameter_has_no_tensile_strength():
-    """A joint along the loaded diameter (the plane x = 0 of the disc: dip 90, strike 0, offset 0) carries no
-    tension, so the disc cannot split the way an intact one does. The bound, below 10 % of the intact disc's
-    Eq. 2 strength, is this project's reading of "nothing to split", not the issue's (it gives none), and it is
-    doubtful: the two half-discs, each pressed at the ends of its flat side, still carry load until a corner
-    crushes or a half splits. femcut gives 0.24 of intact (2026-12-18), demcut 0.72 (15 Dec): the two methods
-    disagree by 3x, and neither has a closed form to be held to. The test stays failing until one is derived."""
+def test_brazilian_disc_split_by_a_joint_along_the_loaded_diameter_follows_the_half_disc_solution():
+    """A joint without tension along the loaded diameter (the plane x = 0 of the disc: dip 90, strike 0, offset
+    0) opens at once, and the disc carries load as two half-discs bent by the load on their flat sides. The
+    elastic first-crack expectation (compare.verification.split_disc_ratios, for femcut's 6 deg frictionless
+    strip) puts the Eq. 2 strength between the load at which the tension one element (2.5 mm, 0.1 R) from the
+    loaded ends reaches the strength, 0.27 of intact, and the load at which the outer arc's midpoint does, 0.55.
+    The test allows 15 % beyond either end, as for Jaeger."""
+    from compare.verification import split_disc_ratios
+    from femcut.virtual_tests import VirtualTestSetup
+    vt = VirtualTestSetup()
+    want = split_disc_ratios(vt.strip_half_angle_deg, rock_b().poisson, near=vt.bts_element / (vt.diameter / 2))
     intact = lab_test("bts").peak
     joint = Joints(spacing=10.0, dip_deg=90.0, strike_deg=0.0, friction_angle_deg=JOINT_FRICTION, offset=0.0)
     jointed = lab_test("bts", (joint,)).peak
+    ratio = jointed / intact
     print(f"\nBrazilian layer b coarse: intact {intact / 1e6:.3f} MPa, joint along the loaded diameter "
-          f"{jointed / 1e6:.3f} MPa ({jointed / intact:.3f} of intact)")
-    assert jointed < 0.10 * intact, (intact, jointed)
+          f"{jointed / 1e6:.3f} MPa ({ratio:.3f} of intact; half-disc expectation {want['near_load']:.3f} near "
+          f"the load to {want['arc_midpoint']:.3f} at the arc's midpoint)")
+    assert 0.85 * want["near_load"] <= ratio <= 1.15 * want["arc_midpoint"], (ratio, want)
 
 
 # --------------------------------------------------------------------------------------------------- wear
