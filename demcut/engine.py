@@ -107,6 +107,7 @@ class Simulation:
         self.nb = 0
         # slab index of each particle between joint planes (mechanisms/joints.py); empty: no joints
         self.joint_slab = np.zeros(0, np.int64)
+        self.joint_cohesion = None          # mechanisms/joints.py: the planes' cohesion, shared among pairs in contact
         self.joint_h0 = np.zeros(0)
         self._set_interactions(np.zeros(0, np.int32), np.zeros(0, np.int32))
         self.bptr = np.zeros(n + 1, np.int64); self.bpartner = np.zeros(0, np.int32)
@@ -244,6 +245,9 @@ class Simulation:
         self.pick_force_sum[:] = 0.0
         self.plane_force_sum[:] = 0.0
         left = nsteps
+        if self.joint_cohesion is not None:
+            from .mechanisms.joints import share_cohesion
+            share_cohesion(self)
         while left > 0:
             if len(self.chunks) != (self.threads if self._use_threads() else 1):
                 self._set_chunks()

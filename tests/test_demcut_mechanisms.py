@@ -204,6 +204,32 @@ def test_joint_bonds_become_joint_contacts_in_a_specimen():
     np.testing.assert_allclose(sim.crack_pos[sim.nb:][cc, 0], np.abs(sim.pos[cj[cc], 2] - sim.pos[ci[cc], 2]))
 
 
+def test_joint_cohesion_is_the_planes_and_is_shared_by_the_pairs_in_contact():
+    # a horizontal joint with cohesion through a smoke prism: its pairs' cohesive forces add up to cohesion x
+    # the plane's area (the Delesse estimate) at bonding, and still do after the upper half is lifted off
+    # part of the plane, over the pairs that still touch (mechanisms/joints.py, share_cohesion)
+    from demcut.mechanisms.joints import share_cohesion
+    from demcut.packing import PackingSpec, get_packing
+    from demcut.virtual_tests import _bonded
+    pk = get_packing(PackingSpec(box=(0.016, 0.016, 0.032), mean_radius=1e-3, seed=0))
+    j = Joints(1.0, dip_deg=0.0, offset=0.016, cohesion=2e6)
+    sim = _bonded(MAT, pk.pos, pk.radius, 0.7, False, 0, joints=j, porosity=pk.porosity)
+    jc = sim.joint_cohesion
+    k = jc["pairs"]
+    total = jc["strength"].sum()
+    assert abs(total / (2e6 * 0.016 * 0.016) - 1) < 0.15           # the plane's area, to the estimate's 15 %
+    assert sim.coh[k].sum() == pytest.approx(total, rel=1e-12)
+    # press the upper half onto the plane by 0.1 um (every pair closes), then lift its x < 8 mm side by 1 um
+    above = sim.pos[:, 2] > 0.016
+    sim.pos[above, 2] -= 1e-7
+    sim.pos[above & (sim.pos[:, 0] < 0.008), 2] += 1e-6
+    share_cohesion(sim)
+    d = sim.pos[sim.jj[k]] - sim.pos[sim.ii[k]]
+    closed = sim.crack_pos[k, 0] - np.abs(d[:, 2]) > 0
+    assert 0.2 < closed.mean() < 0.8
+    assert sim.coh[k][closed].sum() == pytest.approx(total, rel=1e-12)
+
+
 def test_worn_flat_distance():
     # the truncated pick: below the flat and inside its radius the flat is nearest (normal -axis),
     # beside the rim the rim is, above it the side is (as without a flat); no flat = the plain tip

@@ -27,14 +27,15 @@ packed law parameters (laws.MU_J, NJX..NJZ), the flag in the per-interaction cra
 kernel signature does not grow.
 
 Joint cohesion (`cohesion`, Pa, this solver's own field, default 0, for verification against Jaeger's
-plane of weakness): a shear-only strength. Each smooth joint whose pair touched at bonding keeps a
+plane of weakness): a shear-only strength. Each smooth joint whose pair touched at bonding carries a
 cohesive force c_k (stored in the per-interaction `coh` array, N for joint contacts) added to its
 Coulomb limit, mu_j F_n + c_k, perfectly plastic (kept while it slips, as Jaeger's criterion assumes the
 whole c + sigma_n tan(phi_j) mobilised at slip; a brittle c_k, lost at the first slip, failed
-progressively and gave 0.43-0.48 of Jaeger's strength at smoke size); it never carries tension. The c_k
-of one plane add up to cohesion x the plane's area inside the specimen, shared in proportion to the
-bond areas; that area is estimated from the particles the plane cuts (Delesse: the solid fraction of
-a section equals the solid fraction of the volume): sum pi (r^2 - d^2) / (1 - porosity).
+progressively and gave 0.43-0.48 of Jaeger's strength at smoke size); it never carries tension. A plane's
+c_k add up to cohesion x the plane's area inside the specimen, estimated from the particles the plane cuts
+(Delesse: the solid fraction of a section equals the solid fraction of the volume):
+sum pi (r^2 - d^2) / (1 - porosity). That strength is shared among the plane's pairs in contact, in
+proportion to their bond areas, before every run of steps (`share_cohesion`).
 """
 from __future__ import annotations
 
@@ -116,15 +117,48 @@ class Joints:
             area_b = np.pi * (lam * np.minimum(r[i[k]], r[j[k]])) ** 2
             plane = np.minimum(slab[i[k]], slab[j[k]])  # the plane between slab m and m + 1
             h = xs @ self.normal - self.plane_offset
-            for m in np.unique(plane):
+            planes, plane_index = np.unique(plane[touching], return_inverse=True)
+            strength = np.zeros(len(planes))
+            for q, m in enumerate(planes):
                 d = h - (m + 1) * self.spacing
                 cut = np.abs(d) < r
-                a_plane = float((np.pi * (r[cut] ** 2 - d[cut] ** 2)).sum() / (1.0 - porosity))
-                sel = (plane == m) & touching
-                if sel.any():
-                    sim.coh[k[sel]] = self.cohesion * a_plane * area_b[sel] / area_b[sel].sum()
+                strength[q] = self.cohesion * float((np.pi * (r[cut] ** 2 - d[cut] ** 2)).sum() / (1.0 - porosity))
+            # the run shares each plane's strength among its pairs in contact (share_cohesion, before every
+            # run of steps); until the first share, among all the pairs that touched at bonding
+            sim.joint_cohesion = {"pairs": k[touching], "plane": plane_index, "area": area_b[touching],
+                                  "strength": strength}
+            sim.coh[k[touching]] = (strength / np.bincount(plane_index, weights=area_b[touching]))[plane_index] \
+                * area_b[touching]
         sim.n_joint_bonds = int(len(k))
         return int(len(k))
+
+
+def share_cohesion(sim):
+    """Share each joint plane's cohesive strength (cohesion x its area) among the plane's pairs that are in
+    contact now, in proportion to their bond areas. Called by the engine before every run of steps when a
+    joint has cohesion.
+
+    Why not a fixed share per pair: under load, a third of the pairs that touched at bonding open (the stress
+    across a granular plane goes through force chains), and with fixed shares their cohesion was lost. The
+    plane then held 68 % of c at sigma_n 1.2 MPa and 81 % at 3.8 MPa in the coarse Jaeger test (0.68 and
+    0.81 of Jaeger's strength at beta 30 and 45 deg). A joint's cohesion is a property of its nominal area, as
+    a shear test measures it, over the same uneven contact. An open pair keeps the share it would have if it
+    closed; it carries nothing while open."""
+    from ..laws import NJX, NJZ            # laws imports this package
+    jc = sim.joint_cohesion
+    k = jc["pairs"]
+    i, j = sim.ii[k], sim.jj[k]
+    d = sim.pos[j] - sim.pos[i]
+    n = sim.par[NJX:NJZ + 1]
+    gn = np.abs(d @ n)
+    reach = sim.rad[i] + sim.rad[j]
+    # the smooth-joint pair's contact test of the kernel (laws.py): closed along the normal, still facing
+    touching = (sim.crack_pos[k, 0] - gn > 0.0) & ((d * d).sum(axis=1) - gn * gn < reach * reach)
+    in_contact = np.bincount(jc["plane"], weights=np.where(touching, jc["area"], 0.0),
+                             minlength=len(jc["strength"]))
+    every = np.bincount(jc["plane"], weights=jc["area"], minlength=len(jc["strength"]))
+    per_area = jc["strength"] / np.where(in_contact > 0.0, in_contact, every)
+    sim.coh[k] = per_area[jc["plane"]] * jc["area"]
 
 
 def flag_contacts(sim, first):
