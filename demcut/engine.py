@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit
 
 from . import laws, timestep
+from .mechanisms import softening
 from .timestep import DT_SAFETY
 from .laws import (interaction_forces_serial, interaction_forces_parallel, interaction_energy, NPAR,
                    INTACT, BROKEN, CONTACT)
@@ -283,8 +284,10 @@ class Simulation:
         return b, self.crack_type[b], self.crack_pos[b], self.broken_step[b]
 
     def intact_bonds(self):
+        """The bonds that hold their grains together, for the fragment search (a softened bond stops
+        holding before it breaks: mechanisms/softening.py, holding)."""
         nb = self.nb
-        ok = self.kind[:nb] == INTACT
+        ok = softening.holding(self)
         return self.ii[:nb][ok], self.jj[:nb][ok]
 
     # ---- checkpoint ---------------------------------------------------------------------------

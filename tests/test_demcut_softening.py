@@ -89,3 +89,23 @@ def test_bond_area_per_plane_is_what_a_plane_cuts():
         crossing = (sim.pos[i, c] - mid) * (sim.pos[j, c] - mid) < 0
         cut.append(area_b[crossing].sum() / 0.012 ** 2)
     assert np.mean(cut) == pytest.approx(softening.bond_area_per_plane(sim, pk.porosity), rel=0.15), cut
+
+
+def test_a_softened_bond_stops_holding_its_grains_below_a_tenth_of_its_peak():
+    # one bond pulled on its softening branch: the residual share read back from its damage is the force it
+    # carries over its peak force, and the fragment search drops the bond once that share is below
+    # HOLDING_SHARE (before the bond breaks, at the rupture opening)
+    area = np.pi * R ** 2
+    peak_opening = TENSILE_STRENGTH * 2 * R / MAT.bond_modulus
+    bond_energy = 10 * 0.5 * TENSILE_STRENGTH * peak_opening        # ductility mu = 10
+    delta_c = 2 * bond_energy / TENSILE_STRENGTH
+    for target, holds in ((0.5, True), (0.95, False)):
+        stretch = peak_opening + target * (delta_c - peak_opening)
+        opening, force, sim = _pulled_pair(bond_energy, steps=3000, stretch=stretch)
+        assert sim.kind[0] == INTACT
+        share = softening.residual_share(sim.damage[:1], np.array([10.0]))[0]
+        # the carried force, one step of opening behind (as above)
+        assert share == pytest.approx(1 - target, abs=2e-3)
+        assert force[-1] / (TENSILE_STRENGTH * area) == pytest.approx(share, abs=5e-3)
+        assert bool(softening.holding(sim)[0]) == holds
+        assert len(sim.intact_bonds()[0]) == int(holds)

@@ -62,6 +62,34 @@ def damage_at(zeta, mu):
     return mu * (zeta - 1.0) / (zeta * (mu - 1.0))
 
 
+# A softened bond whose carried stress has fallen below this share of its peak no longer holds its grains
+# together in the fragment search: at 0.1 its opening has gone nine tenths of the way from the peak to
+# rupture. Without it a chip stayed tied to the block by bonds carrying almost nothing (layer bU, coarse:
+# the indentation force fell to 0.1 kN after 1.3 mm, and no chip was ever found).
+HOLDING_SHARE = 0.1
+
+
+def residual_share(damage, bond_ductility):
+    """The stress a softened bond carries, as a share of its peak: (mu - zeta) / (mu - 1) on the linear
+    branch, with zeta = mu / (mu - D (mu - 1)) the failure index at which the damage D was reached."""
+    mu = np.maximum(bond_ductility, 1.0 + 1e-12)
+    return (1.0 - damage) * mu / (mu - damage * (mu - 1.0))
+
+
+def holding(sim):
+    """Mask over the bonds: True where a bond still holds its grains together (intact, and when softening
+    carrying at least HOLDING_SHARE of its peak)."""
+    from .. import laws
+    nb = sim.nb
+    ok = sim.kind[:nb] == laws.INTACT
+    gf = sim.par[laws.GF]
+    if gf > 0.0:
+        i, j = sim.ii[:nb], sim.jj[:nb]
+        mu = np.maximum(1.0, 2.0 * gf * sim.par[laws.EB] / (sim.sig_t[:nb] ** 2 * (sim.rad[i] + sim.rad[j])))
+        ok &= residual_share(sim.damage[:nb], mu) >= HOLDING_SHARE
+    return ok
+
+
 def bond_area_per_plane(sim, porosity):
     """Bond area that a unit plane of the packing crosses (sum of A_b L_b / 2 per unit bulk volume), m^2/m^2;
     the bulk volume is the grains' volume / (1 - porosity), whatever the specimen's shape."""
