@@ -291,6 +291,14 @@ def render_layer(ld, out, render=True):
     return res
 
 
+def write_figures(folder, layer, pngs):
+    """Each figure of the page also as a file, DIR/figures/<layer>_<figure>.png, to be used elsewhere."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for fig, png in pngs.items():
+        if png is not None:
+            (folder / f"{layer}_{fig}.png").write_bytes(png)
+
+
 def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "fem"), out="report", seeds=(0,),
                  scheduler=None, workers=None, client=None, progress=True, render=True, log=print):
     """Run (or take from the cache) every run of the report, then write out/report.json and out/report.html."""
@@ -326,6 +334,7 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
     for name in layers:
         ld = _layer(study, name, methods, fidelity, list(seeds), by, out, render)
         pngs[name] = figures_for(ld)
+        write_figures(out / "figures", name, pngs[name])
         ld["renders"] = render_layer(ld, out, render)
         for g in ld["methods"].values():          # the curves as drawn, so that report.json holds every number
             g["history"] = {t: {k: v.tolist() for k, v in h.items()} for t, h in g.pop("histories", {}).items()}

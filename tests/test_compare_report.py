@@ -166,6 +166,10 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
     assert "http://" not in page and "https://" not in page and "<script" not in page   # self-contained
     imgs = re.findall(r'src="data:image/png;base64,([^"]+)"', page)
     assert len(imgs) >= 8 and all(base64.b64decode(i)[:4] == b"\x89PNG" for i in imgs)
+    # each plot is also a file, the same bytes as on the page
+    files = {f.name: f.read_bytes() for f in (out / "figures").iterdir()}
+    assert {"b_indentation.png", "b_cut_forces.png", "b_cut_volume.png", "b_velocity.png"} <= set(files)
+    assert base64.b64encode(files["b_indentation.png"]).decode("ascii") in imgs
     assert [r["layer"] for r in data["table"]] == ["b", "a"]
     assert data["summary"] and "2 layers" in data["summary"]
     failed = {f["run"] for f in data["failed"]}
