@@ -28,6 +28,13 @@ from .mechanisms.confinement import UPDATE_EVERY
 from .walls import pick_distance
 
 FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
+# An indentation whose force falls below this share of its peak has lost the rock ahead of the tip: that is
+# its first chip even when the fragment search finds no detached body (a chip hinged on compressed bonds, or
+# rock pushed aside). Layer bU with softening bonds, coarse: 2.07 kN at 0.72 mm, under 0.01 kN from 1.4 mm on,
+# and no detached body up to 2.1 mm; the run went on to the 8 mm limit. Checked from LOST_CONTACT_FROM on, past
+# the first contact's rattle.
+LOST_CONTACT_SHARE = 0.05
+LOST_CONTACT_FROM = 0.1e-3
 # with an output folder, the checkpoint is also written every this many seconds of wall time, so that a process
 # that is killed (not only one stopped with Ctrl-C) resumes with at most this much lost
 CHECKPOINT_EVERY_S = 300.0
@@ -128,7 +135,12 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                         if big >= chip_volume:
                             meta["chip_at"] = disp_of()
                             meta["chip_volume"] = float(big)
+                            meta["chip_by"] = "detached body"
             d = disp_of()
+            if chip_volume is not None and meta.get("chip_at") is None and hist["fc"] and d >= LOST_CONTACT_FROM \
+                    and fc < LOST_CONTACT_SHARE * max(hist["fc"]):
+                meta["chip_at"] = d
+                meta["chip_by"] = "lost contact"
             hist["displacement"].append(d); hist["fc"].append(fc); hist["fn"].append(fn)
             hist["fs"].append(fs); hist["vol"].append(meta["volume"])
             hist["ct"].append(int(sim.acc[5])); hist["cs"].append(int(sim.acc[6]))
@@ -345,7 +357,7 @@ def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progr
                                after_chip=setup.after_chip, drop_fraction=setup.drop_fraction,
                                before_chunk=confine)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
-            "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"),
+            "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"), "chip_by": meta.get("chip_by"),
             "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),
             "setup": asdict(setup), "material": asdict(material), "stopped_by": meta.get("stopped_by")}
     _mech_info(info, sim, mechs)
