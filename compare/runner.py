@@ -449,6 +449,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "input_hash": key,
         "provenance": provenance(solver, key, started),
     }
+    summary["energy_shares"] = energy_shares(summary["info"])
     if elastic and test == "indentation":
         summary["elastic_check"] = elastic_cone_check(
             result.displacement, result.force_cutting, young=cal_data["e_gpa"] * units.GPA, poisson=lay.poisson,
@@ -487,6 +488,17 @@ def calibration_warning(cal):
                        if v is not None and abs(v) > cal.get("tolerance", CALIBRATION_TOLERANCE))
     return (f"the {cal.get('method')} calibration of layer {cal.get('layer')} is outside its "
             f"{cal.get('tolerance', CALIBRATION_TOLERANCE):.0%} tolerance ({misses})")
+
+
+def energy_shares(info):
+    """Where the pick's work went, as shares of it: {damping, friction, kinetic} (None where a solver does not
+    report the term). The damping share says how far a run is from quasi-static: local damping takes work that
+    the rock would otherwise spend on cracking or throw as debris."""
+    energy = (info or {}).get("energy") or {}
+    work = energy.get("work_pick", energy.get("work"))
+    if not work or not math.isfinite(work) or work <= 0:
+        return {"damping": None, "friction": None, "kinetic": None}
+    return {k: (float(energy[k]) / work if energy.get(k) is not None else None) for k in ("damping", "friction", "kinetic")}
 
 
 def run_warnings(summary, cfg):

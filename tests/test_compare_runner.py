@@ -114,3 +114,12 @@ def test_fracture_energy_reaches_femcut_always_and_demcut_with_softening_bonds(s
     given = dataclasses.replace(study, layers={**study.layers, "b": tough})
     g = runner.calibration_inputs(given, "b", femcut, "smoke")[0]["fracture_energy"]
     assert g == pytest.approx(1.2e6 ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9), rel=1e-12)
+
+
+def test_energy_shares_are_fractions_of_the_picks_work():
+    from compare.runner import energy_shares
+    fem = energy_shares({"energy": {"work_pick": 2.0, "damping": 0.5, "friction": 0.2, "kinetic": 0.1}})
+    assert fem == {"damping": 0.25, "friction": 0.1, "kinetic": 0.05}
+    dem = energy_shares({"energy": {"work": 4.0, "damping": 1.0, "friction": 1.0}})
+    assert dem == {"damping": 0.25, "friction": 0.25, "kinetic": None}
+    assert energy_shares({}) == {"damping": None, "friction": None, "kinetic": None}
