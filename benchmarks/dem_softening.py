@@ -5,10 +5,10 @@ to the same lab UCS, BTS and E; softening bonds also spend the layer's fracture 
     NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/dem_softening.py BONDS [layers, e.g. b or all] [seeds, e.g. 0-2]
                                                                        [max depth, mm]
 
-BONDS is brittle or softening (run the two in two processes, one core each). Softening bonds can leave the
-first chip tethered by bonds that carry almost nothing, so that the run goes on to the study's 8 mm safety
-limit; a smaller max depth bounds the cost (the F-max is then the largest force up to that depth). Prints the table and merges
-its layers into benchmarks/results/dem_softening_BONDS.json.
+BONDS is brittle or softening (run the two in two processes, one core each). A run stops at its first chip:
+a detached body, or the force's fall below 5 % of its peak (demcut/cutting.py LOST_CONTACT_SHARE); a smaller max
+depth bounds the cost of a run that has neither (the F-max is then the largest force up to that depth). Prints
+the table and merges its layers into benchmarks/results/dem_softening_BONDS.json.
 """
 import dataclasses
 import json
