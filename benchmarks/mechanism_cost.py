@@ -50,7 +50,11 @@ def main():
             changes[stop] = False
     setup = dataclasses.replace(setup, **changes)
     warm = dataclasses.replace(setup, max_depth=0.2e-3)
-    for name in MECHANISMS:                                     # compile every kernel variant first
+    # compile every kernel variant first, and make one whole run without mechanisms that is not counted: the
+    # first run of a process pays one-time costs beyond compiling (a demcut reference run took 21.0 s first and
+    # 16.0 s last over 1 mm, with only a 0.2 mm warm-up before it)
+    solver.run_indentation(material, pick, setup, mechanisms=())
+    for name in MECHANISMS:
         solver.run_indentation(material, pick, warm, mechanisms=solver_mechanisms(
             method, solver, {name: None}, CONDITIONS, study.layer("b"), 0, pick.tip_radius))
     out = {"method": method, "fidelity": fidelity, "depth_mm": depth_mm, "conditions": CONDITIONS, "runs": {}}

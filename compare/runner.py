@@ -498,7 +498,8 @@ def energy_shares(info):
     work = energy.get("work_pick", energy.get("work"))
     if not work or not math.isfinite(work) or work <= 0:
         return {"damping": None, "friction": None, "kinetic": None}
-    return {k: (float(energy[k]) / work if energy.get(k) is not None else None) for k in ("damping", "friction", "kinetic")}
+    return {k: (float(energy[k]) / work if energy.get(k) is not None else None)
+            for k in ("damping", "friction", "kinetic")}
 
 
 def run_warnings(summary, cfg):

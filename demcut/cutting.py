@@ -81,14 +81,15 @@ def _confine(sim, mechs, candidates, resuming):
     if "confinement" not in mechs:
         return None
     conf = mechs["confinement"]
+    base = ~candidates
     if not resuming:
-        sim.confinement_steps = conf.equilibrate(sim, candidates)
+        sim.confinement_steps = conf.equilibrate(sim, candidates, base=base)
 
     count = [0]
 
     def update():
         if count[0] % UPDATE_EVERY == 0:
-            conf.update(sim, candidates)
+            conf.update(sim, candidates, base=base)
         count[0] += 1
     return update
 

@@ -124,6 +124,26 @@ def test_confinement_pressure_adds_up_to_p_times_face_area():
     assert f[sel, 0][deep].sum() / f[sel, 0].sum() < 0.10
 
 
+def test_confinement_loads_the_block_not_the_debris():
+    # a grain that has lost its bonds and flown past the +x face, above the top: without the base mask it is
+    # the outermost grain on its rays and takes the pressure; with it (the cutting runs) only the block does
+    from demcut.packing import PackingSpec, get_packing
+    from demcut.virtual_tests import _bonded
+    pk = get_packing(PackingSpec(box=(0.016, 0.016, 0.016), mean_radius=1e-3, seed=0))
+    sim = _bonded(MAT, pk.pos, pk.radius, 0.7, False, 0)
+    base = sim.pos[:, 2] - sim.rad < 0.3 * sim.rad
+    top = int(np.argmax(sim.pos[:, 2]))
+    mine = (sim.ii[:sim.nb] == top) | (sim.jj[:sim.nb] == top)
+    sim.kind[:sim.nb][mine] = BROKEN
+    sim.pos[top] = [sim.pos[:, 0].max() + 5e-3, 0.008, sim.pos[top, 2] + 3e-3]
+    conf = Confinement(2e6)
+    conf.update(sim, ~base)
+    assert sim.fixmode[top] == 3 and sim.vpresc[top, 0] < 0
+    conf.update(sim, ~base, base=base)
+    assert sim.fixmode[top] == 0 and not sim.vpresc[top].any()
+    assert (sim.fixmode[~base] == 3).sum() > 20
+
+
 def test_triaxial_smoke_sigma1_grows_with_sigma3():
     # the fast version of the coarse triaxial: sigma1 at 5 MPa above the UCS by more than the confining
     # stress itself (any frictional material: k > 1)

@@ -12,6 +12,12 @@ compiled chunks (`update`; every UPDATE_EVERY chunks in the cutting runs, every 
 triaxial), as the surface deforms or grains detach. The pressure is ramped up and
 equilibrated before the pick touches (`equilibrate`).
 
+Only the block carries the pressure: in the cutting tests the candidates are the particles still joined to the
+fixed base by bonds (`on_block`), re-found at every update. Debris lies outside the specimen's faces, and a ray
+that passes above the rock's top surface would otherwise load whatever flies there: in a coarse indentation of
+b at 5 MPa, crushed grains with no bond left were pushed at 24-118 m/s, and the neighbour list was rebuilt every
+6 steps (1,894 rebuilds over 12,761 steps, against 8 without confinement).
+
 In the cutting tests, the faces that are cuts through a larger specimen (the held layers of a modelled
 region) are released and loaded by the same pressure: inside a laterally confined specimen the
 horizontal stress is the confining stress, so a cut face carries it too. The fixed base stays fixed.
@@ -61,8 +67,11 @@ class Confinement:
                 np.add.at(f[:, ax], idx[owner], -sign * p * area)
         return f
 
-    def update(self, sim, candidates, pressure=None):
-        """Set the loaded particles' external forces (fixmode LOADED, vpresc = force)."""
+    def update(self, sim, candidates, pressure=None, base=None):
+        """Set the loaded particles' external forces (fixmode LOADED, vpresc = force). With `base` (the fixed
+        base's mask) only the candidates still on the block are loaded (`on_block`)."""
+        if base is not None:
+            candidates = candidates & on_block(sim, base)
         f = self.face_forces(sim.pos, sim.rad, candidates & (sim.fixmode != HELD), pressure=pressure)
         loaded = np.any(f != 0.0, axis=1)
         was = sim.fixmode == LOADED
@@ -71,7 +80,7 @@ class Confinement:
         sim.fixmode[loaded] = LOADED
         sim.vpresc[loaded] = f[loaded]
 
-    def equilibrate(self, sim, candidates, *, transits=5, tol=1e-4, on_chunk=None):
+    def equilibrate(self, sim, candidates, *, transits=5, tol=1e-4, on_chunk=None, base=None):
         """Ramp the pressure from 0 over `transits` elastic wave transits of the specimen, hold it as
         long again, then until the kinetic energy is below `tol` of the work done (at most 4x).
         5 transits: a smoke indentation of layer b at 5 MPa gave F-max 1.389 kN after 5, 1.405 after 20
@@ -84,11 +93,11 @@ class Confinement:
         n_ramp = transits * steps
         done = 0
         while done < n_ramp:
-            self.update(sim, candidates, pressure=self.confining_stress * min(1.0, (done + chunk) / n_ramp))
+            self.update(sim, candidates, pressure=self.confining_stress * min(1.0, (done + chunk) / n_ramp), base=base)
             sim.run(chunk)
             done += chunk
         for k in range(4 * n_ramp // chunk):
-            self.update(sim, candidates)
+            self.update(sim, candidates, base=base)
             sim.run(chunk)
             done += chunk
             if on_chunk is not None:
@@ -97,6 +106,15 @@ class Confinement:
             if done >= 2 * n_ramp and sim.acc[7] < tol * max(work, 1e-300):
                 break
         return done
+
+
+def on_block(sim, base):
+    """Mask of the particles joined to the fixed base (`base`) through bonds that hold: the block. The rest
+    (chips, debris, loose grains) is outside the specimen's faces and carries no pressure."""
+    from ..fragments import detached_mask
+    bi, bj = sim.intact_bonds()
+    detached, _ = detached_mask(sim.n, bi, bj, base)
+    return ~detached
 
 
 @njit(cache=True)
