@@ -76,6 +76,15 @@ def residual_share(damage, bond_ductility):
     return (1.0 - damage) * mu / (mu - damage * (mu - 1.0))
 
 
+@njit(cache=True)
+def _ductilities(bond_fracture_energy, bond_modulus, tensile, length):
+    """`ductility` of each bond (the kernel's own formula, over arrays)."""
+    out = np.empty(len(tensile))
+    for k in range(len(tensile)):
+        out[k] = ductility(bond_fracture_energy, bond_modulus, tensile[k], length[k])
+    return out
+
+
 def holding(sim):
     """Mask over the bonds: True where a bond still holds its grains together (intact, and when softening
     carrying at least HOLDING_SHARE of its peak)."""
@@ -85,7 +94,7 @@ def holding(sim):
     gf = sim.par[laws.GF]
     if gf > 0.0:
         i, j = sim.ii[:nb], sim.jj[:nb]
-        mu = np.maximum(1.0, 2.0 * gf * sim.par[laws.EB] / (sim.sig_t[:nb] ** 2 * (sim.rad[i] + sim.rad[j])))
+        mu = _ductilities(gf, sim.par[laws.EB], sim.sig_t[:nb], sim.rad[i] + sim.rad[j])
         ok &= residual_share(sim.damage[:nb], mu) >= HOLDING_SHARE
     return ok
 
