@@ -14,13 +14,14 @@ assumptions). Without it numba emits no FMA at all and the element loop is about
 
 Mechanisms (femcut/mechanisms/) enter `advance` through two packed arguments, and cost nothing without them:
 - `elem` = (band, jlist, jblk, jn): the crack band, the joint elements, the thread block of each, and the
-  per-element joint normals (Ne, 4; zero rows off the joints). After the element loop, `joint_correction`
-  replaces the force of each live joint element by the one of its joint-capped stress (joint elements only,
-  in parallel by element block; mechanisms/joints.py).
+  per-element joint normals (Ne, 4; zero rows off the joints). The element loop skips the joint elements
+  (marked for the step), and `joint_elements` steps them with the joint law applied to their stress (joint
+  elements only, in parallel by element block; mechanisms/joints.py). Each is computed once per step.
 - `bc` = (presc, vpresc, fidx, fval): the prescribed dofs and velocities, and the nodes with a constant
   external force and that force (confinement), added into the force buffers before the integration.
-Both are applied outside the fastmath element and integration loops on purpose: with FMA contraction a
-changed control flow in those loops changes which products fuse, i.e. the bits of every run without them.
+Neither adds a branch to the element or integration loops: with FMA contraction a changed control flow in
+those loops changes which products fuse, i.e. the bits of every run without mechanisms (a changed fast-path
+test moved a coarse indentation's F-max of b by 2.7 %, 2.178 -> 2.120 kN: round-off, amplified by fracture).
 
 Accumulators `acc` (float64, in/out): see the ACC_* indices.
 Samples (one row per `sample_every` steps, means over the sample): see the S_* indices.
@@ -128,7 +129,12 @@ def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, d
 
     slow is False when the element is undamaged, far from the strain limit and from inversion, and its stress
     bounds stay below both damage histories: then the damage update would change nothing and the stress is
-    the elastic one (the bounds are those of `update_stress`, compared squared, without square roots)."""
+    the elastic one. Tensile bound: s_1 <= p + sqrt(2/3) |dev s|, as in `update_stress`. Compressive bound,
+    tighter than `update_stress`'s: the shear measure m of s_- is at most |s|, and at most
+    (a x + sqrt((|s|^2 - x^2/3) / 2)) / (1/sqrt(3) - a) with x = min(I1, 0) (m grows with I1(s_-), which
+    is at most x, and with |s_-|, at most |s|). Under a confining pressure every element carries |s| of a
+    few MPa but almost no shear; with `update_stress`'s bound |s| / (1 - sqrt(3) a) all of them took the
+    slow path (a 5 MPa confined coarse indentation of b: element loop 2.28 against 1.65 ms per step)."""
     lam, mu = prm[P_LAMBDA], prm[P_MU]
     tr = h00 + h11 + h22
     s00 = lam * tr + 2.0 * mu * h00
@@ -148,29 +154,35 @@ def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, d
         dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * sh2
         norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * sh2
         tt = kt[e] * prm[P_E] - p
-        tc = kc[e] * prm[P_E] * (1.0 - SQRT3 * prm[P_DP_A])
-        slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt or norm2 > tc * tc
+        tc = kc[e] * prm[P_E]
+        slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt
+        if not slow and norm2 > tc * tc:
+            a = prm[P_DP_A]
+            x = min(3.0 * p, 0.0)
+            # the bound is exact in triaxial compression: a margin keeps its round-off on the safe side
+            slow = a * x + math.sqrt(max(0.5 * (norm2 - x * x / 3.0), 0.0)) > (1.0 - 1e-9) * tc * (1.0 / SQRT3 - a)
     return slow, hf2, s00, s11, s22, s01, s02, s12
 
 
 @njit(inline="always", cache=True, fastmath=FM)
-def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
-    """Strain, damage, erosion test and nodal forces (added into res as -f) of live element e, damage on
-    (with damage off `element_forces` calls `elastic_element` instead).
+def element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack):
+    """Strain, damage and erosion test of live element e, damage on (with damage off `element_forces` calls
+    `elastic_element` instead).
 
-    Returns (new tensile cracks, new shear cracks, eroded 0/1, volume newly cut). The volume is the
-    element's when it erodes, or, with crushed_keeps_pressure, when it is crushed in place (d_c reaching
-    d_crit: it stays, but it is cut rock); an element is counted once (crack bit COUNTED).
+    Returns (new tensile cracks, new shear cracks, eroded 0/1, volume newly cut, nominal stress s00, s11, s22,
+    s01, s02, s12; zero when eroded). The volume is the element's when it erodes, or, with
+    crushed_keeps_pressure, when it is crushed in place (d_c reaching d_crit: it stays, but it is cut rock);
+    an element is counted once (crack bit COUNTED).
 
     Fast path: an undamaged element whose stress bounds stay below both damage histories and whose
     displacement gradient is far from the strain limit and from inversion has the elastic stress; the
-    damage update (eigenvalues, softening, stress split) runs only where something can change, with the
-    same bounds `update_stress` uses (compared squared, without square roots)."""
+    damage update (eigenvalues, softening, stress split) runs only where something can change."""
     h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
     slow, hf2, s00, s11, s22, s01, s02, s12 = elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm,
                                                             kt, kc, dmt, dmc)
     nt = 0
     ns = 0
+    dv = 0.0
     if slow:
         eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
         cr0 = crack[e]
@@ -186,19 +198,28 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
         if why != 0:
             alive[e] = -1  # died this step; node bookkeeping is serial, after the loop
             cause[e] = why
-            return nt, ns, 1, 0.0 if (crack[e] & COUNTED) != 0 else vol[e]
+            return nt, ns, 1, 0.0 if (crack[e] & COUNTED) != 0 else vol[e], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         if prm[P_CRUSH_P] != 0.0 and (crack[e] & COUNTED) == 0 and dmc[e] >= prm[P_DCRIT]:
             crack[e] |= COUNTED
-            add_nodal_forces(e, kconn, kgrad, vol[e], st[0], st[1], st[2], st[3], st[4], st[5], res)
-            return nt, ns, 0, vol[e]
+            dv = vol[e]
         s00 = st[0]
         s11 = st[1]
         s22 = st[2]
         s01 = st[3]
         s02 = st[4]
         s12 = st[5]
-    add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
-    return nt, ns, 0, 0.0
+    return nt, ns, 0, dv, s00, s11, s22, s01, s02, s12
+
+
+@njit(inline="always", cache=True, fastmath=FM)
+def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
+    """`element_stress`, and the element's nodal forces added into res as -f unless it eroded.
+    Returns (new tensile cracks, new shear cracks, eroded 0/1, volume newly cut)."""
+    nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt,
+                                                                  dmc, alive, cause, crack)
+    if er == 0:
+        add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
+    return nt, ns, er, dv
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
@@ -247,15 +268,19 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
     return new_t, new_s, n_erode, vol_erode, e_min, e_max
 
 
-@njit(parallel=True, cache=True, fastmath=FM)
-def joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, crack, buf):
-    """Joint elements: their force from the element loop is replaced by the one of the joint-capped stress.
+JOINT_PASS = 2  # `alive` of a live joint element during a step: the element loop leaves it to `joint_elements`
 
-    The element loop has already updated the element's damage this step, so `update_stress` gives the
-    same nominal stress again (nothing can grow twice); the difference of the capped and that stress goes
-    into the force buffer of the element's thread block. The joint list is sorted by element and the thread
-    blocks are element ranges, so each block's joints are one run: the runs go to threads whole, each writes
-    only its own block's buffer, in the serial order (same bits). Returns the new (tensile, shear) cracks."""
+
+@njit(parallel=True, cache=True, fastmath=FM)
+def joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf):
+    """The joint elements' step: `element_stress`, the joint law on that stress (mechanisms/joints.py), and the
+    nodal forces of the capped stress into the force buffer of the element's thread block.
+
+    `advance` marks the live joint elements JOINT_PASS before the element loop, which then skips them (its
+    `alive == 1` test, so the loop itself is the same code with or without joints), and this pass sets them
+    live again, or dead (-1) if they eroded. The joint list is sorted by element and the thread blocks are
+    element ranges, so each block's joints are one run: the runs go to threads whole, and each writes only its
+    own block's buffer. Returns what `element_forces` returns, for the joint elements."""
     n = jlist.shape[0]
     starts = np.empty(n + 1, np.int64)
     g = 0
@@ -264,32 +289,35 @@ def joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, d
             starts[g] = j
             g += 1
     starts[g] = n
-    nts = np.zeros(g, np.int64)
-    nss = np.zeros(g, np.int64)
+    new_t = 0
+    new_s = 0
+    n_erode = 0
+    vol_erode = 0.0
+    e_min = kconn.shape[0]
+    e_max = -1
     for k in prange(g):
         for j in range(starts[k], starts[k + 1]):
             e = jlist[j]
-            if alive[e] != 1:
+            if alive[e] != JOINT_PASS:
                 continue
-            h00, h01, h02, h10, h11, h12, h20, h21, h22 = displacement_gradient(e, u, kconn, kgrad)
-            # the stress the element loop used: the elastic one on its fast path (most joint elements, away
-            # from the pick), else the damage update's again
-            slow, _, s00, s11, s22, s01, s02, s12 = elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22,
-                                                                 prm, kt, kc, dmt, dmc)
-            if slow:
-                eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
-                st, _ = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
-            else:
-                st = (s00, s11, s22, s01, s02, s12)
+            alive[e] = 1
+            nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc,
+                                                                          dmt, dmc, alive, cause, crack)
+            vol_erode += dv
+            if er:
+                new_t += nt
+                new_s += ns
+                n_erode += 1
+                e_min = min(e_min, e)
+                e_max = max(e_max, e)
+                continue
             cr0 = crack[e]
-            sc = joint_cap(e, st[0], st[1], st[2], st[3], st[4], st[5], jn, prm[P_J_TAN], prm[P_J_COH], crack)
+            sc = joint_cap(e, s00, s11, s22, s01, s02, s12, jn, prm[P_J_TAN], prm[P_J_COH], crack)
             cr1 = crack[e]
-            nts[k] += (cr1 & 1) - (cr0 & 1)
-            nss[k] += ((cr1 & 2) - (cr0 & 2)) // 2
-            if sc[0] != st[0] or sc[1] != st[1] or sc[2] != st[2] or sc[3] != st[3] or sc[4] != st[4] or sc[5] != st[5]:
-                add_nodal_forces(e, kconn, kgrad, vol[e], sc[0] - st[0], sc[1] - st[1], sc[2] - st[2],
-                                 sc[3] - st[3], sc[4] - st[4], sc[5] - st[5], buf[jblk[j]])
-    return nts.sum(), nss.sum()
+            new_t += nt + (cr1 & 1) - (cr0 & 1)
+            new_s += ns + ((cr1 & 2) - (cr0 & 2)) // 2
+            add_nodal_forces(e, kconn, kgrad, vol[e], sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], buf[jblk[j]])
+    return new_t, new_s, n_erode, vol_erode, e_min, e_max
 
 
 @njit(cache=True)
@@ -367,13 +395,22 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
     for step in range(n_steps):
         t = acc[ACC_T]
         ramp = 1.0 if ramp_time <= 0.0 else min(1.0, t / ramp_time)
+        joints = jlist.shape[0] > 0
+        if joints:
+            for j in range(jlist.shape[0]):
+                if alive[jlist[j]] == 1:
+                    alive[jlist[j]] = JOINT_PASS
         nt, ns, ner, ver, e_min, e_max = element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
                                                         cause, crack, buf, elo, nlo, nhi)
-        if jlist.shape[0] > 0:
-            jt, js = joint_correction(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
-                                      crack, buf)
+        if joints:
+            jt, js, jer, jver, je_min, je_max = joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt,
+                                                               kc, dmt, dmc, alive, cause, crack, buf)
             nt += jt
             ns += js
+            ner += jer
+            ver += jver
+            e_min = min(e_min, je_min)
+            e_max = max(e_max, je_max)
         for k in range(fidx.shape[0]):  # constant external forces, into a block copy that covers the node
             n = fidx[k]
             for b in range(bfirst[n], bend[n]):
