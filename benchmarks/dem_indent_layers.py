@@ -11,7 +11,9 @@ processes) and the summary benchmarks/results/dem_indent_layers_<fidelity>.json.
 Mass scaling 16 by default (density x16, dt x4): the lab test is quasi-static and so is this one (pick
 speed 0.5 m/s against a P-wave speed of ~260 m/s after scaling); the kinetic fraction of the work is
 recorded per run, and a run with --mass-scaling 1 (files *_ms1.json) checks that fmax does not move.
-    .venv/bin/python benchmarks/dem_indent_layers.py coarse summary
+    .venv/bin/python benchmarks/dem_indent_layers.py coarse summary [--mass-scaling 1]
+With --mass-scaling 1 (the density of the study's own runs, as `rockcut run` and the report make them) the
+summary is benchmarks/results/dem_indent_layers_<fidelity>_ms1.json.
 """
 import json
 import sys
@@ -44,12 +46,17 @@ def table4_ci():
     return out
 
 
-def summarize(fid):
-    """Per-layer mean and 95 % CI over the finished runs (runs/<layer>_<seed>.json)."""
+def tag_of(ms):
+    return "" if ms == 16.0 else f"_ms{ms:g}"
+
+
+def summarize(fid, ms=16.0):
+    """Per-layer mean and 95 % CI over the finished runs (runs/<layer>_<seed>[_ms<m>].json)."""
     lab = table4_ci()
     out = {}
+    tag = tag_of(ms)
     for L in TABLE4:
-        runs = [json.loads(f.read_text()) for f in sorted(RUNS(fid).glob(f"{L}_[0-9].json"))]
+        runs = [json.loads(f.read_text()) for f in sorted(RUNS(fid).glob(f"{L}_[0-9]{tag}.json"))]
         if not runs:
             continue
         f = np.array([x["fmax_kn"] for x in runs])
@@ -59,7 +66,7 @@ def summarize(fid):
                   "lab_ci95": lab[L][1], "lab_n": lab[L][2]}
         print(f"{L}: DEM fmax {f.mean():.2f} +- {half:.2f} kN (n={n}, chipped {sum(x['chip_at_mm'] == x['chip_at_mm'] for x in runs)})"
               f"  lab {lab[L][0]:.2f} +- {lab[L][1]:.2f} (n={lab[L][2]})", flush=True)
-    (HERE / "results" / f"dem_indent_layers_{fid}.json").write_text(json.dumps(out, indent=1))
+    (HERE / "results" / f"dem_indent_layers_{fid}{tag}.json").write_text(json.dumps(out, indent=1))
 
 
 def RUNS(fid):
@@ -76,7 +83,7 @@ def main():
         del sys.argv[i:i + 2]
     fid = sys.argv[1] if len(sys.argv) > 1 else "coarse"
     if len(sys.argv) > 2 and sys.argv[2] == "summary":
-        return summarize(fid)
+        return summarize(fid, ms)
     seeds = [int(x) for x in sys.argv[2].split(",")] if len(sys.argv) > 2 else list(range(5))
     layers = sys.argv[3:] or list(TABLE4)
     study = load_study(HERE.parent / "cases" / "chuanyandong")
@@ -102,13 +109,13 @@ def main():
             run["depth_first_drop_mm"] = float(r.displacement[f_drop[1]] * 1e3)
             run["history"] = {"displacement_mm": (r.displacement * 1e3).tolist(), "fc_kn": (r.force_cutting / 1e3).tolist(),
                               "volume_cm3": (r.cut_volume * 1e6).tolist()}
-            tag = "" if ms == 16.0 else f"_ms{ms:g}"
+            tag = tag_of(ms)
             (RUNS(fid) / f"{L}_{seed}{tag}.json").write_text(json.dumps(run, indent=1))
             print(f"{L} seed {seed}: fmax {m['fmax_kn']:.3f} kN at {m['depth_at_fmax_mm']:.2f} mm (first 30 % drop: "
                   f"{run['fmax_first_drop_kn']:.3f} kN at {run['depth_first_drop_mm']:.2f} mm), chip at "
                   f"{run['chip_at_mm']:.2f} mm ({run['chip_volume_cm3']:.3f} cm3), force drop {m['chipped']}, "
                   f"{r.n_bodies} particles, {r.steps} steps, {time.time() - t:.0f} s", flush=True)
-    summarize(fid)
+    summarize(fid, ms)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,13 @@ import numba as _numba
 if not any(k in _os.environ for k in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY")):
     _numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
+from pathlib import Path as _Path
+
+from ._kernel_cache import purge_stale as _purge_stale
+
+# before any kernel is loaded: numba's cache does not see changes in the files a kernel inlines
+_purge_stale(_Path(__file__).parent)
+
 from .params import Material, Pick, IndentationSetup, LinearCutSetup
 from .result import RunResult
 from .calibrate import calibrate, Calibration, table5_material, material_from_micro_properties

@@ -15,6 +15,13 @@ import numba as _numba
 if not any(k in _os.environ for k in ("NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY")):
     _numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
+from pathlib import Path as _Path
+
+from ._kernel_cache import purge_stale as _purge_stale
+
+# before any kernel is loaded: numba's cache does not see changes in the files a kernel inlines
+_purge_stale(_Path(__file__).parent)
+
 from .calibrate import Calibration, calibrate
 from .cutting import RunResult, run_indentation, run_linear_cut
 from .virtual_tests import LabResult, virtual_test
