@@ -102,7 +102,7 @@ def main():
                    "depth_at_fmax_mm": m["depth_at_fmax_mm"], "end_depth_mm": float(r.displacement[-1] * 1e3),
                    "n": r.n_bodies, "steps": r.steps, "wall_s": time.time() - t,
                    "energy_error": r.info["energy"]["relative_error"], "kinetic_fraction": r.info["kinetic_fraction"],
-                   "demcut_version": demcut.__version__, "calibration": cal[L]["achieved"]}
+                   "demcut_version": demcut.__version__, "calibration": {k: cal[L][k] for k in ("ucs_mpa", "bts_mpa", "e_gpa", "rel_error")}}
             run["mass_scaling"] = ms
             f_drop = indentation_fmax(r.force_cutting, cfg["drop_fraction"])
             run["fmax_first_drop_kn"] = f_drop[0] / 1e3

@@ -28,11 +28,13 @@ from .mechanisms.confinement import UPDATE_EVERY
 from .walls import pick_distance
 
 FRAGMENT_EVERY = 5          # chunks between fragment (connected-component) updates
-# An indentation whose force falls below this share of its peak has lost the rock ahead of the tip: that is
-# its first chip even when the fragment search finds no detached body (a chip hinged on compressed bonds, or
-# rock pushed aside). Layer bU with softening bonds, coarse: 2.07 kN at 0.72 mm, under 0.01 kN from 1.4 mm on,
-# and no detached body up to 2.1 mm; the run went on to the 8 mm limit. Checked from LOST_CONTACT_FROM on, past
-# the first contact's rattle.
+# An indentation whose force stays below this share of its peak for a grain diameter of travel has lost the
+# rock ahead of the tip: that is its first chip, at the start of the fall, even when the fragment search finds
+# no detached body (a chip hinged on compressed bonds, or rock pushed aside). Layer bU with softening bonds,
+# coarse: 2.07 kN at 0.72 mm, under 0.01 kN from 1.4 mm on, and no detached body up to 2.1 mm; the run went on
+# to the 8 mm limit. A shorter fall is a grain under the tip breaking loose: with the fall alone as the rule,
+# four of five brittle coarse packings of b "chipped" at 0.3-0.8 mm with no detached body, at F-max 0.11-0.50
+# kN, one grain after the first contact. Checked from LOST_CONTACT_FROM on, past the first contact's rattle.
 LOST_CONTACT_SHARE = 0.05
 LOST_CONTACT_FROM = 0.1e-3
 # with an output folder, the checkpoint is also written every this many seconds of wall time, so that a process
@@ -101,9 +103,10 @@ def _fix_layer(sim, mask):
 
 def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, out_dir, progress,
            record_every, vtk_at, hist, meta, t_prev, chip_volume=None, after_chip=0.0, drop_fraction=None,
-           before_chunk=None):
+           before_chunk=None, lost_contact_travel=0.0):
     """Run to total_steps in chunks. With chip_volume (indentation): after the first detached body of
-    at least chip_volume bulk volume (the first chip) appears, stop once the force falls below
+    at least chip_volume bulk volume (or a fall of the force below LOST_CONTACT_SHARE of its peak that lasts
+    lost_contact_travel: the first chip) appears, stop once the force falls below
     (1 - drop_fraction) x its peak so far, or `after_chip` of pick travel after the chip, whichever
     comes first. The cut volume is recorded raw (no running maximum), so an accounting error shows."""
     t0 = time.time()
@@ -138,10 +141,14 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                             meta["chip_volume"] = float(big)
                             meta["chip_by"] = "detached body"
             d = disp_of()
-            if chip_volume is not None and meta.get("chip_at") is None and hist["fc"] and d >= LOST_CONTACT_FROM \
-                    and fc < LOST_CONTACT_SHARE * max(hist["fc"]):
-                meta["chip_at"] = d
-                meta["chip_by"] = "lost contact"
+            if chip_volume is not None and meta.get("chip_at") is None and hist["fc"] and d >= LOST_CONTACT_FROM:
+                if fc >= LOST_CONTACT_SHARE * max(hist["fc"]):
+                    meta["lost_since"] = None
+                elif meta.get("lost_since") is None:
+                    meta["lost_since"] = d
+                if meta.get("lost_since") is not None and d - meta["lost_since"] >= lost_contact_travel - 1e-12:
+                    meta["chip_at"] = meta["lost_since"]
+                    meta["chip_by"] = "lost contact"
             hist["displacement"].append(d); hist["fc"].append(fc); hist["fn"].append(fn)
             hist["fs"].append(fs); hist["vol"].append(meta["volume"])
             hist["ct"].append(int(sim.acc[5])); hist["cs"].append(int(sim.acc[6]))
@@ -356,7 +363,7 @@ def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progr
                                record_every=setup.record_every, vtk_at=vtk_at, hist=hist, meta=meta,
                                t_prev=t_prev, chip_volume=setup.min_chip_volume if setup.stop_at_chip else None,
                                after_chip=setup.after_chip, drop_fraction=setup.drop_fraction,
-                               before_chunk=confine)
+                               before_chunk=confine, lost_contact_travel=setup.resolution)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
             "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"), "chip_by": meta.get("chip_by"),
             "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),

@@ -353,17 +353,16 @@ def test_indentation_stops_at_force_drop_after_chip():
     assert r.info["chip_by"] == "detached body"
 
 
-def test_an_indentation_that_loses_the_rock_ahead_of_the_tip_has_chipped():
-    # the chunk loop of an indentation with a scripted force: it rises to 1 kN and falls to 0.02 kN with no
-    # detached body anywhere (two grains bonded to each other, both in the base). The fall below
-    # LOST_CONTACT_SHARE of the peak is the first chip, and the drop rule then ends the run at once.
+def _scripted_indentation(script, lost_contact_travel):
+    """The chunk loop of an indentation with a scripted force (kN, one value per 0.1 mm of depth) and no
+    detached body anywhere (two grains bonded to each other, both in the base)."""
     from demcut import cutting
     pos = np.array([[0.0, 0, 0], [2e-3, 0, 0]])
     sim = Simulation(pos, np.array([1e-3, 1e-3]), 2700.0, material_par(MAT, damping=0.7))
     sim.bond(pairs=np.array([[0, 1]]), tensile=1e6, cohesion=1e6)
     sim.dt = sim.critical_dt()
-    script = iter([0.2, 0.6, 1.0, 0.7, 0.3, 0.02, 0.01, 0.5, 2.0, 3.0])
-    depth = iter(np.arange(1, 11) * 0.1e-3)
+    forces = iter(script)
+    depth = iter(np.arange(1, len(script) + 1) * 0.1e-3)
     seen = {"d": 0.0}
 
     def disp():
@@ -371,11 +370,24 @@ def test_an_indentation_that_loses_the_rock_ahead_of_the_tip_has_chipped():
 
     def force(pf):
         seen["d"] = next(depth)
-        return next(script) * 1e3, 0.0, 0.0
+        return next(forces) * 1e3, 0.0, 0.0
     hist, meta = cutting._new_hist(), {"volume": 0.0, "vtk_done": 0, "volume_baseline": 0.0, "loose0": []}
-    cutting._drive(sim, kind="indent", total_steps=10 * 5, disp_of=disp, force_of=force,
+    cutting._drive(sim, kind="indent", total_steps=len(script) * 5, disp_of=disp, force_of=force,
                    base_mask=np.ones(2, bool), porosity=0.4, out_dir=None, progress=None, record_every=5,
                    vtk_at=[], hist=hist, meta=meta, t_prev=0.0, chip_volume=10e-9, after_chip=1e-3,
-                   drop_fraction=0.3)
+                   drop_fraction=0.3, lost_contact_travel=lost_contact_travel)
+    return hist, meta
+
+
+def test_an_indentation_that_loses_the_rock_ahead_of_the_tip_has_chipped():
+    # the force rises to 1 kN and stays under LOST_CONTACT_SHARE of it from 0.6 mm for 0.3 mm (the travel the
+    # rule asks here): the first chip is at 0.6 mm, and the drop rule then ends the run at once
+    hist, meta = _scripted_indentation([0.2, 0.6, 1.0, 0.7, 0.3, 0.02, 0.01, 0.03, 0.01, 0.5, 2.0], 0.3e-3)
     assert meta["chip_by"] == "lost contact" and meta["chip_at"] == pytest.approx(0.6e-3)
-    assert meta["stopped_by"] == "force drop" and len(hist["fc"]) == 6
+    assert meta["stopped_by"] == "force drop" and len(hist["fc"]) == 9
+
+
+def test_a_grain_breaking_loose_under_the_tip_is_not_a_chip():
+    # the same fall for only 0.2 mm, then the tip meets rock again: no chip, the run goes on to its end
+    hist, meta = _scripted_indentation([0.2, 0.6, 1.0, 0.7, 0.3, 0.02, 0.01, 0.5, 2.0, 3.0, 2.5], 0.3e-3)
+    assert meta.get("chip_at") is None and meta.get("stopped_by") is None and len(hist["fc"]) == 11
