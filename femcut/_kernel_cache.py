@@ -32,14 +32,19 @@ def sources_digest(root: Path) -> str:
 
 
 def _cache_folders(root: Path):
-    """{cache folder: module names}: for each source file, the folder of the first of numba's locators that
-    serves it, as numba picks it (the locators take a function only for its line number)."""
-    out = {}
+    """{cache folder: module names}: for each source folder, the folder of the first of numba's locators that
+    serves it, as numba picks it. These locators give every file of a source folder the same cache folder, so
+    one file per folder is asked (a locator probes its folder by writing a file; they take a function only for
+    its line number)."""
+    by_folder = {}
     for py in sorted(root.rglob("*.py")):
+        by_folder.setdefault(py.parent, []).append(py)
+    out = {}
+    for files in by_folder.values():
         for cls in (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator):
-            loc = cls.from_function(sources_digest, str(py))
+            loc = cls.from_function(sources_digest, str(files[0]))
             if loc is not None:
-                out.setdefault(Path(loc.get_cache_path()), set()).add(py.stem)
+                out.setdefault(Path(loc.get_cache_path()), set()).update(f.stem for f in files)
                 break
     return out
 
