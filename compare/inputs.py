@@ -177,6 +177,10 @@ INDENTATION_FIELDS = {
                             "peak after the first chip ends the test", to="setup.drop_fraction"),
     "min_chip_volume_mm3": Number(0.0, 1e6, low_open=True, unit="mm3", meaning="smallest detached piece that is a "
                                   "chip", si=units.MM3, to="setup.min_chip_volume"),
+    # A mesh setting: demcut has no mesh, so it does not read it (its grains are `resolution_mm` throughout).
+    "fem_tip_resolution_mm": Number(0.01, 50.0, low_open=True, required=False, unit="mm", meaning="femcut only: element size of a "
+                                    "zone bisected finer under the tip, within 3 mm of its axis and depth (off if "
+                                    "absent)", si=units.MM, to="fem:setup.tip_resolution"),
 }
 LINEAR_CUT_FIELDS = {
     "block_mm": Vector(3, Number(1.0, 1000.0, unit="mm"), meaning="block size", si=units.MM,

@@ -256,9 +256,14 @@ def _solver_kwargs(method, solver, cls, where, spec, values):
     names = {f.name for f in dataclasses.fields(cls)}
     out = {}
     for key, rule in spec.items():
-        if key not in values or not rule.to.startswith(("setup.", "pick.")):
+        to = rule.to
+        if ":" in to:                       # "fem:setup.x": a field of one method's set-up only
+            only, to = to.split(":", 1)
+            if only != method:
+                continue
+        if key not in values or not to.startswith(("setup.", "pick.")):
             continue
-        field = rule.to.split(".", 1)[1]
+        field = to.split(".", 1)[1]
         if field not in names:
             raise RockcutError(f"setups.toml {where}.{key}: method {method} ({solver.__name__}) cannot take it "
                                f"(its {cls.__name__} has no field {field})")

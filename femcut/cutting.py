@@ -19,7 +19,7 @@ from . import mechanisms as mech_
 from .discretise import discretise
 from .mechanisms import confinement as confinement_
 from .mechanisms import wear as wear_
-from .mesh import box, graded_axis
+from .mesh import box, graded_axis, min_altitude, refined_near
 from .output import write_history_csv, write_vtu
 from .setups import IndentationSetup, LinearCutSetup, Pick
 from .simulation import Simulation
@@ -57,7 +57,11 @@ def indentation_mesh(setup: IndentationSetup):
     x = graded_axis(0.0, sx, x_lo, ed + w, h, setup.growth, hmax, through=ed)
     y = graded_axis(-sy / 2, sy / 2, -w, w, h, setup.growth, hmax, through=0.0)
     z = graded_axis(-sz, 0.0, -setup.fine_depth, 0.0, h, setup.growth, hmax)
-    return box(x, y, z)
+    mesh = box(x, y, z)
+    if setup.tip_resolution is not None:
+        tw = setup.tip_half_width
+        mesh = refined_near(mesh, (ed - tw, -tw, -tw), (ed + tw, tw, 0.0), setup.tip_resolution)
+    return mesh
 
 
 def linear_cut_mesh(setup: LinearCutSetup, pick: Pick):
@@ -217,7 +221,11 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, mechanisms
     material0, pick0 = material, pick
     mech, material, pick, flat = _mechanisms(material, pick, mechanisms)
     disc = discretise(indentation_mesh(setup))
-    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
+    # a tip zone keeps the time step of the mesh without it (selective mass scaling)
+    keep_step = None if setup.tip_resolution is None else min_altitude(
+        indentation_mesh(dataclasses.replace(setup, tip_resolution=None)))
+    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping,
+                     min_altitude=keep_step)
     x = disc.points
     sz = (setup.model_region or setup.specimen_size)[2]
     base = np.nonzero(x[:, 2] < -sz + 1e-9)[0]

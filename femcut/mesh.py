@@ -1,5 +1,7 @@
 """Linear-tet meshes of the specimens: graded boxes (tensor grids) and extruded discs (cylinders).
 
+A box may be refined further inside a smaller box (the zone under the pick's tip) by conforming bisection.
+
 Built with numpy and handed to `skfem.MeshTet`; no mesher needed. A box is a tensor grid whose spacing
 is uniform in a fine zone and grows geometrically outside it. A cylinder is a Delaunay triangulation of
 concentric rings of points, extruded in layers, each prism split into three tets by the global vertex
@@ -7,6 +9,7 @@ order (which makes the split of every shared quad face agree between neighbours)
 """
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -53,6 +56,45 @@ def graded_axis(lo: float, hi: float, fine_lo: float, fine_hi: float, h: float,
 def box(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> MeshTet:
     """Tensor-grid tet mesh through the given node coordinates."""
     return oriented(MeshTet.init_tensor(np.asarray(x), np.asarray(y), np.asarray(z)))
+
+
+def min_altitude(mesh: MeshTet) -> float:
+    """Smallest altitude (3 V / largest face area) over the mesh's tets: what sets the explicit time step."""
+    p, t = mesh.p.T, mesh.t.T
+    d = p[t[:, 1:]] - p[t[:, :1]]
+    vol = np.abs(np.einsum("ij,ij->i", d[:, 0], np.cross(d[:, 1], d[:, 2]))) / 6.0
+    faces = [(1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2)]
+    areas = np.stack([0.5 * np.linalg.norm(np.cross(p[t[:, j]] - p[t[:, i]], p[t[:, k]] - p[t[:, i]]), axis=1)
+                      for i, j, k in faces], axis=1)
+    return float((3.0 * vol / areas.max(axis=1)).min())
+
+
+def refined_near(mesh: MeshTet, lo, hi, h: float, max_rounds: int = 12) -> MeshTet:
+    """The mesh with its elements inside the box [lo, hi] (by centroid) bisected down to size h.
+
+    scikit-fem's conforming longest-edge bisection: each round bisects the marked elements and, to keep the
+    mesh conforming, those neighbours that need it, so the refinement grades out by itself. Size is the crack
+    band's cbrt(6 V): a cube cell of side a in `box` gives a, and three bisections halve it. Bisection keeps
+    the six tets of a cube cell in a few shapes (Kuhn's simplices): the smallest altitude of a zone refined
+    to h is that of a cube cell of side h (`cell_altitude`), and the quality does not decay with depth."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    log = logging.getLogger("skfem")
+    level = log.level
+    log.setLevel(logging.ERROR)  # its bisection hands itself strided arrays and warns about copying them
+    try:
+        for _ in range(max_rounds):
+            p, t = mesh.p, mesh.t
+            centroid = p[:, t].mean(axis=1)
+            d = p[:, t[1:]] - p[:, t[0]][:, None, :]
+            vol = np.abs(np.einsum("ij,ij->j", d[:, 0], np.cross(d[:, 1], d[:, 2], axis=0))) / 6.0
+            inside = np.all((centroid >= lo[:, None]) & (centroid <= hi[:, None]), axis=0)
+            marked = np.nonzero(inside & (np.cbrt(6.0 * vol) > 1.01 * h))[0]
+            if marked.size == 0:
+                break
+            mesh = mesh.refined(marked)
+    finally:
+        log.setLevel(level)
+    return oriented(MeshTet(np.ascontiguousarray(mesh.p), np.ascontiguousarray(mesh.t)))
 
 
 def disc_points(radius: float, h: float) -> np.ndarray:

@@ -24,6 +24,11 @@ class IndentationSetup:
     fine_half_width: float = 8e-3    # fine mesh within this of the indentation point in x and y
     fine_depth: float = 9e-3         # and this deep below the top face
     growth: float = 1.3              # element-size ratio between neighbours outside the fine zone
+    # A finer zone under the tip (None: off): elements bisected to this size within tip_half_width of the
+    # pick's axis in x and y and as deep below the top face (mesh.refined_near). Its small elements get the
+    # mass that keeps the time step of `resolution` (selective mass scaling, Simulation).
+    tip_resolution: float | None = None
+    tip_half_width: float = 3e-3
     damping: float = 0.05            # Cundall local damping (quasi-static-ish single cycle)
     mass_scaling: float = 1.0        # density factor s (dt grows by sqrt(s)); KE fraction is reported
     drop_fraction: float = 0.3       # after the first chip the run stops once the force falls below (1 - this) x peak

@@ -24,11 +24,23 @@ STATE_ARRAYS = ("u", "v", "kt", "kc", "dmt", "dmc", "alive", "cause", "crack", "
 
 class Simulation:
     def __init__(self, disc: Discretisation, material: Material, *, elastic=False, mass_scaling=1.0,
-                 damping=0.0, dt_safety=0.7):
+                 damping=0.0, dt_safety=0.7, min_altitude=None):
+        """min_altitude: selective mass scaling. An element of smaller altitude a gets its density times
+        (min_altitude / a)^2, so that its own stable step is that of an element of altitude min_altitude (a
+        refined zone under the tip keeps the time step of the mesh around it). The mass added is the refined
+        elements' own mass times that factor, small where the elements are small."""
         self.disc, self.material, self.elastic = disc, material, elastic
         nn, ne = disc.n_nodes, disc.n_elements
         self.x_ref = disc.points
-        self.mass = disc.volume_mass * material.density * mass_scaling
+        self.dt_altitude = disc.altitude
+        if min_altitude is None:
+            self.mass = disc.volume_mass * material.density * mass_scaling
+        else:
+            factor = np.maximum(min_altitude / disc.altitude, 1.0) ** 2
+            # P1 tets: the row-sum lumped mass gives each vertex a quarter of the element's mass
+            share = np.repeat(0.25 * disc.vol * factor, 4)
+            self.mass = np.bincount(disc.conn.ravel(), weights=share, minlength=nn) * material.density * mass_scaling
+            self.dt_altitude = np.maximum(disc.altitude, min_altitude)
         self.inv_mass = 1.0 / self.mass
         self.mass_scaling, self.damping, self.dt_safety = mass_scaling, damping, dt_safety
         self.prm = material.kernel_params(elastic)
@@ -106,7 +118,7 @@ class Simulation:
         lumped-mass tensor-grid meshes gives dt_crit = 2 / omega_max = 0.98-1.0 x altitude / cp; 0.7 leaves
         room for the contact penalty on the same nodes (sqrt(1.4^2 + 0.8) = 1.66 < 2)."""
         live = self.alive == 1
-        h = self.disc.altitude[live].min() if live.any() else self.disc.altitude.min()
+        h = self.dt_altitude[live].min() if live.any() else self.dt_altitude.min()
         return self.dt_safety * h / self.wave_speed
 
     def run_chunk(self, n_steps: int, sample_every: int) -> np.ndarray:

@@ -127,6 +127,24 @@ def test_a_declared_field_the_solver_cannot_take_is_refused(study, fake, monkeyp
         runner.build_inputs(study, fake, "indentation", "smoke", method="dem")
 
 
+def test_a_femcut_mesh_field_reaches_femcut_and_not_demcut(study):
+    """fem_tip_resolution_mm is femcut's (a mesh setting): femcut's set-up takes it, demcut's is built without
+    it (it has no such field, and a grain packing has no mesh to refine)."""
+    import dataclasses
+    import demcut
+    import femcut
+    levels = {**study.setups["fidelity"]}
+    levels["smoke"] = {**levels["smoke"], "indentation": {**levels["smoke"].get("indentation", {}),
+                                                          "fem_tip_resolution_mm": 0.5}}
+    zoned = dataclasses.replace(study, setups={**study.setups, "fidelity": levels})
+    _, fem_setup, _ = runner.build_inputs(zoned, femcut, "indentation", "smoke", method="fem")
+    assert fem_setup.tip_resolution == pytest.approx(0.5e-3)
+    _, fem_plain, _ = runner.build_inputs(study, femcut, "indentation", "smoke", method="fem")
+    assert fem_plain.tip_resolution is None
+    _, dem_setup, _ = runner.build_inputs(zoned, demcut, "indentation", "smoke", method="dem")
+    assert "tip_resolution" not in {f.name for f in dataclasses.fields(dem_setup)}
+
+
 def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
     """Changing fidelity.smoke.resolution_mm used to reuse the calibration made at the old resolution."""
     import dataclasses
@@ -198,8 +216,17 @@ def test_every_declared_input_goes_somewhere_known():
     kinds = {"setup", "pick", "calibrate", "start", "condition", "compare", "description", "refused-unless-0",
              "mechanism"}
     targets = set()
+    import femcut
+    solvers = {"fem": femcut, "dem": demcut}
     for where, key, rule in declared_inputs():
-        assert rule.to.split(".")[0] in kinds, (where, key, rule.to)
+        to = rule.to
+        if ":" in to:                     # one method's set-up field: that solver must have it
+            only, to = to.split(":", 1)
+            test = "IndentationSetup" if "indentation" in where else "LinearCutSetup"
+            import dataclasses
+            assert to.split(".", 1)[1] in {f.name for f in dataclasses.fields(getattr(solvers[only], test))}, \
+                (where, key, rule.to)
+        assert to.split(".")[0] in kinds, (where, key, rule.to)
         assert rule.meaning, (where, key)
         if rule.to.startswith("calibrate."):
             targets.add(rule.to.split(".", 1)[1])

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from femcut import IndentationSetup, LinearCutSetup, Pick
+from femcut import IndentationSetup, LinearCutSetup, Material, Pick
 from femcut.contact import cone_distance, pick_vector
 from femcut.cutting import cone_radius_at, indentation_mesh, linear_cut_mesh
 from femcut.discretise import discretise
@@ -25,6 +25,54 @@ def test_graded_axis_spacing_and_through_point():
     assert np.min(np.abs(x - 0.009)) < 1e-15
     steps = np.diff(x)
     assert steps.max() <= 6e-3 * 1.5 and np.all(steps[(x[:-1] > 0.001) & (x[1:] < 0.017)] < 1.2e-3)
+
+
+def test_tip_zone_is_bisected_to_its_size_and_grades_out_conformingly():
+    """The coarse mesh (1 mm) refined to 0.25 mm within 3 mm of the pick axis: the zone's elements are 0.25 mm
+    (crack band), the smallest altitude is that of a 0.25 mm cube cell (bisection keeps Kuhn's shapes), the
+    volume is kept, and the mesh is conforming (every interior face shared by exactly two elements: a hanging
+    node would leave faces on one element inside the block)."""
+    from femcut.mesh import min_altitude
+    m = indentation_mesh(IndentationSetup(resolution=1e-3, tip_resolution=0.25e-3, tip_half_width=3e-3))
+    d = discretise(m)
+    assert np.all(d.vol > 0) and abs(d.vol.sum() / 0.06 ** 3 - 1) < 1e-12
+    cube = min_altitude(box(np.array([0, 0.25e-3]), np.array([0, 0.25e-3]), np.array([0, 0.25e-3])))
+    assert abs(d.altitude.min() / cube - 1) < 1e-9
+    c = d.points[d.conn].mean(axis=1)
+    zone = (np.abs(c[:, 0] - 9e-3) < 2.5e-3) & (np.abs(c[:, 1]) < 2.5e-3) & (c[:, 2] > -2.5e-3)
+    assert np.allclose(d.band[zone], 0.25e-3, rtol=0.02)
+    faces = np.sort(np.vstack([d.conn[:, [1, 2, 3]], d.conn[:, [0, 2, 3]], d.conn[:, [0, 1, 3]],
+                               d.conn[:, [0, 1, 2]]]), axis=1)
+    _, n = np.unique(faces, axis=0, return_counts=True)
+    assert n.max() == 2
+    boundary = np.unique(faces, axis=0)[n == 1]
+    x = d.points[boundary].mean(axis=1)
+    on_outside = np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], 0.06) | np.isclose(np.abs(x[:, 1]), 0.03) | \
+        np.isclose(x[:, 2], 0) | np.isclose(x[:, 2], -0.06)
+    assert on_outside.all()
+    assert np.min(np.hypot(m.p[0] - 9e-3, m.p[1])[m.p[2] > -1e-12]) < 1e-12
+
+
+def test_tip_zone_keeps_the_time_step_by_scaling_the_small_elements_mass():
+    """Selective mass scaling: with a 0.5 mm tip zone in a 2 mm mesh the stable step is the 2 mm mesh's, and
+    the mass added is at most the small elements' own mass times (2 / 0.5)^2 - 1, 1.1 % of the specimen's."""
+    from femcut.cutting import indentation_mesh
+    from femcut.mesh import min_altitude
+    from femcut.simulation import Simulation
+    rock_material = Material.from_lab(density=2750.0, young=3.10e9, poisson=0.22, bts=4.13e6, cohesion=4.70e6,
+                                      friction_angle_deg=42.52)
+    plain = IndentationSetup(resolution=2e-3)
+    zoned = IndentationSetup(resolution=2e-3, tip_resolution=0.5e-3, tip_half_width=2e-3)
+    d0, d1 = discretise(indentation_mesh(plain)), discretise(indentation_mesh(zoned))
+    s0 = Simulation(d0, rock_material)
+    keep = min_altitude(indentation_mesh(plain))
+    s1 = Simulation(d1, rock_material, min_altitude=keep)
+    assert d1.altitude.min() < 0.3 * d0.altitude.min()
+    assert abs(s1.stable_dt() / s0.stable_dt() - 1) < 1e-12
+    small = d1.altitude < keep
+    added = s1.mass.sum() - d1.vol.sum() * rock_material.density
+    assert 0 < added <= 15 * d1.vol[small].sum() * rock_material.density
+    assert added < 0.012 * s1.mass.sum()
 
 
 def test_pick_axis_hits_a_node_of_both_test_meshes():
