@@ -203,10 +203,15 @@ FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm", meaning="parti
                                            "the cutting zone", si=units.MM, to="setup.resolution")}
 # The model's physics where the evidence has not settled it (docs/physics.md): each a named switch, off by default
 BOND_MODELS = ("brittle", "softening")
+CRUSHED_ROCK = ("erodes", "keeps_pressure")
 MODEL_FIELDS = {
     "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
                         "parallel bond; default) or softening past their peak with the layer's fracture energy",
                         to="compare.calibration_inputs"),
+    "fem_crushed_rock": Choice(CRUSHED_ROCK, required=False, meaning="femcut's crushed rock: erodes at full shear "
+                               "damage (default), or keeps its pressure and cohesionless frictional shear and stays "
+                               "(Material.crushed_keeps_pressure) in its calibration, runs and virtual lab tests",
+                               to="compare.run_material"),
 }
 SETUP_SECTIONS = {"pick": PICK_FIELDS, "indentation": INDENTATION_FIELDS, "linear_cut": LINEAR_CUT_FIELDS,
                   "roadheader": ROADHEADER_FIELDS, "model": MODEL_FIELDS}

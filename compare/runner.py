@@ -97,7 +97,17 @@ def calibration_inputs(study, layer, solver, fidelity):
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
         start = solver.material_from_micro_properties(micro, targets)
+    if solver.__name__ == "femcut" and _crushed_keeps_pressure(study):
+        # the law changes the strengths it is fitted to (layer b at coarse, fitted with crushed rock eroding:
+        # UCS 21.3 -> 23.7 MPa, BTS 4.05 -> 3.39 MPa with it on), so the calibration runs with it
+        start = solver.Material.from_lab(**{k: targets[k] for k in ("density", "young", "poisson", "bts", "cohesion",
+                                                                    "friction_angle_deg")},
+                                         crushed_keeps_pressure=True)
     return targets, study.test_setup("linear_cut", fidelity), start
+
+
+def _crushed_keeps_pressure(study):
+    return study.setups.get("model", {}).get("fem_crushed_rock", "erodes") == "keeps_pressure"
 
 
 def _calibration_key(study, layer, method, fidelity, seed, solver):
@@ -388,7 +398,15 @@ def _start(study, layer, method, fidelity, seed, out_dir, result_name, key, resu
     out_dir.mkdir(parents=True, exist_ok=True)
     cal_data, material = calibration(study, layer, method, fidelity, seed, out_dir, log)
     _keep_calibration_beside(out_dir, cal_data)
-    return None, started, cal_data, material
+    return None, started, cal_data, run_material(study, method, material)
+
+
+def run_material(study, method, material):
+    """The material a run uses: the calibrated one, with the study's femcut crushed-rock law (the calibration was
+    made with it too: see calibration_inputs)."""
+    if method == "fem" and _crushed_keeps_pressure(study):
+        material = dataclasses.replace(material, crushed_keeps_pressure=True)
+    return material
 
 
 def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, conditions, mechanisms):
@@ -403,7 +421,7 @@ def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, c
     key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
                      mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
                                                                                      seed, solver)[1],
-                     solver_code=code_fingerprint(solver))
+                     solver_code=code_fingerprint(solver), model=study.setups.get("model", {}))
     return solver, pick, setup, cfg, mechs, key
 
 
@@ -562,7 +580,8 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     resolution = study.test_setup("linear_cut", fidelity)["resolution_mm"] * units.MM
     key = input_hash(method=method, layer=layer, test=test, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
                      resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver),
-                     calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1])
+                     calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1],
+                     model=study.setups.get("model", {}))
     finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "lab.json",
                                                    key, False, overwrite, log)
     if finished is not None:

@@ -145,6 +145,28 @@ def test_a_femcut_mesh_field_reaches_femcut_and_not_demcut(study):
     assert "tip_resolution" not in {f.name for f in dataclasses.fields(dem_setup)}
 
 
+def test_fem_crushed_rock_reaches_femcuts_runs_and_their_key(study):
+    """[model] fem_crushed_rock = "keeps_pressure" switches femcut's material law for its calibration and runs
+    (not demcut's), and changes the input hashes, so nothing made with the other law is reused."""
+    import dataclasses
+    import femcut
+    model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                          "fem_crushed_rock": "keeps_pressure"}})
+    rock = femcut.Material.from_lab(density=2750.0, young=3.1e9, poisson=0.22, bts=4.13e6, cohesion=4.7e6,
+                                    friction_angle_deg=42.5)
+    assert runner.run_material(model, "fem", rock).crushed_keeps_pressure
+    assert not runner.run_material(study, "fem", rock).crushed_keeps_pressure
+    assert runner.run_material(model, "dem", rock) is rock
+    assert runner.run_key(model, "b", "fem", "indentation", "smoke") != runner.run_key(study, "b", "fem",
+                                                                                        "indentation", "smoke")
+    # the law moves the strengths the calibration fits, so the calibration is made with it, and cached apart
+    _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
+    assert start is not None and start.crushed_keeps_pressure
+    assert runner.calibration_inputs(study, "b", femcut, "smoke")[2] is None
+    assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
+        runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
+
+
 def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
     """Changing fidelity.smoke.resolution_mm used to reuse the calibration made at the old resolution."""
     import dataclasses
