@@ -13,7 +13,8 @@ Law (the crack-band damage law of femcut/README.md, with the choices stated):
   with full s, the Brazilian centre (s_1 = ft, s_3 = -3 ft) would yield in shear first for every layer
   whose UCS/BTS is below about 6 (all five here);
 - exponential softening with crack band: d = 1 - (e0/k) exp(-(k - e0)/(ef - e0)), ef = G/(f h) + e0/2;
-- nominal stress (1 - d_t) s_+ + (1 - d_c) s_-, the split built from eigenvalues only (one projector).
+- nominal stress (1 - d_t) s_+ + (1 - d_c) s_-, the split built from eigenvalues only (one projector);
+  with crushed_keeps_pressure, (1 - d_t) s_+ (none once d_c reaches d_crit) + p_- I + w dev(s_-).
 """
 from __future__ import annotations
 
@@ -187,8 +188,13 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
     elif dt[e] >= dcrit and prm[P_ERODE_T] != 0.0:
         cause = 1
     if crushed_pressure and dc[e] > 0.0:
-        return crushed_stress(s00, s11, s22, s01, s02, s12, 1.0 - max(dt[e], dc[e]), dc[e], a, have_eig, l1, l2,
-                              l3, p, dev2), cause
+        # Tension is kept as the default law keeps it, (1 - d_t) s_+, until the element is crushed (d_c at
+        # d_crit, where the default law erodes it); crushed rock then carries none. Scaling s_+ by
+        # 1 - max(d_t, d_c) instead took the tension of the Brazilian disc's elements under the platens as their
+        # shear damage grew: the disc split early, and layer b's coarse BTS could not be fitted (-19.7 % after six
+        # trials, with the fit's tensile strength driven to 17 MPa).
+        wt = 1.0 - dt[e] if dc[e] < dcrit else 0.0
+        return crushed_stress(s00, s11, s22, s01, s02, s12, wt, dc[e], a, have_eig, l1, l2, l3, p, dev2), cause
     wt, wc = 1.0 - dt[e], 1.0 - dc[e]
     if wt == wc:
         return (wt * s00, wt * s11, wt * s22, wt * s01, wt * s02, wt * s12), cause

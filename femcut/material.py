@@ -50,8 +50,9 @@ class Material:
     # Crushed rock under a pick is comminuted but confined: it still carries pressure, not shear or
     # tension. Off (the default) the shear damage d_c scales the whole compressive stress s_- and an
     # element erodes at d_c = d_crit, so the crushed core pushes on nothing. On, d_c removes only the
-    # deviatoric part of s_-, d_c also removes the tensile part, and a crushed element stays until it
-    # reaches the strain limit or inverts: the core keeps pressing on the rock around it.
+    # deviatoric part of s_-, down to cohesionless friction; tension is kept as (1 - d_t) s_+ until d_c
+    # reaches d_crit and is then gone; and a crushed element stays until it reaches the strain limit or
+    # inverts: the core keeps pressing on the rock around it.
     crushed_keeps_pressure: bool = False
 
     @classmethod

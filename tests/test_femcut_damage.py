@@ -42,21 +42,23 @@ def test_stress_split_matches_spectral_decomposition(rock):
 
 
 def test_crushed_rock_keeps_pressure_and_frictional_shear(rock):
-    """crushed_keeps_pressure: nominal stress = (1 - max(d_t, d_c)) s_+ + p_- I + w dev(s_-), with
-    w = max(1 - d_c, min(1, a |I1(s_-)| / sqrt(J2(s_-)))) (cohesionless Drucker-Prager): checked against an
-    eigenvector construction for random strains of every sign pattern; no damage erosion."""
+    """crushed_keeps_pressure: nominal stress = w_t s_+ + p_- I + w dev(s_-), with w_t = 1 - d_t while
+    d_c < d_crit and 0 once crushed, and w = max(1 - d_c, min(1, a |I1(s_-)| / sqrt(J2(s_-)))) (cohesionless
+    Drucker-Prager): checked against an eigenvector construction for random strains of every sign pattern, for
+    a crushed element and for one short of it; no damage erosion."""
     import dataclasses
     crushed = dataclasses.replace(rock, crushed_keeps_pressure=True)
     lam, mu = rock.lame
     a = rock.drucker_prager[0]
     prm = crushed.kernel_params()
     rng = np.random.default_rng(2)
-    for _ in range(500):
+    for k in range(500):
+        dc = 0.995 if k % 2 else 0.6          # past d_crit (0.99): crushed; short of it: tension kept
         e = rng.normal(size=(3, 3)) * 1e-3 + rng.normal() * 1e-3 * np.eye(3)
         e = 0.5 * (e + e.T)
         eps = (e[0, 0], e[1, 1], e[2, 2], e[0, 1], e[0, 2], e[1, 2])
         s, cause = _update(eps, prm, np.array([1e-3]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
-                           np.array([0.995]), np.zeros(1, np.int8))
+                           np.array([dc]), np.zeros(1, np.int8))
         assert cause == 0                    # d_c past d_crit does not erode: the element still carries
         sig = lam * np.trace(e) * np.eye(3) + 2 * mu * e
         w, v = np.linalg.eigh(sig)
@@ -64,8 +66,9 @@ def test_crushed_rock_keeps_pressure_and_frictional_shear(rock):
         pm = np.trace(minus) / 3
         dev = minus - pm * np.eye(3)
         j2 = 0.5 * np.sum(dev * dev)
-        keep = 1.0 if j2 == 0 else max(1 - 0.995, min(1.0, a * abs(3 * pm) / np.sqrt(j2)))
-        ref = (1 - 0.995) * (v * np.maximum(w, 0)) @ v.T + pm * np.eye(3) + keep * dev
+        keep = 1.0 if j2 == 0 else max(1 - dc, min(1.0, a * abs(3 * pm) / np.sqrt(j2)))
+        wt = 0.0 if dc >= rock.critical_damage else 1 - 0.3
+        ref = wt * (v * np.maximum(w, 0)) @ v.T + pm * np.eye(3) + keep * dev
         got = np.array([[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]])
         assert np.abs(got - ref).max() <= 1e-9 * np.abs(sig).max()
 
