@@ -29,6 +29,23 @@ def test_elastic_cone_at_coarse_is_sneddons(study, method, tmp_path):
     assert abs(check["ratio"] - 1.0) <= 0.25, check
 
 
+@pytest.mark.slow
+def test_femcut_elastic_cone_at_coarse_with_a_tip_zone_is_sneddons(study, tmp_path):
+    """The same check with femcut's tip zone (fem_tip_resolution_mm = 0.25: the elements within 3 mm of the tip
+    bisected to 0.25 mm, the 1 mm mesh elsewhere): the tip sphere (0.5 mm) and the first contact ring are then
+    resolved. The default coarse mesh fails this check (0.711 of Sneddon, exponent 2.557)."""
+    shallow = _shallow(study, 3.2)
+    levels = {**shallow.setups["fidelity"]}
+    levels["coarse"] = {**levels["coarse"], "indentation": {**levels["coarse"]["indentation"],
+                                                            "fem_tip_resolution_mm": 0.25}}
+    zoned = dataclasses.replace(shallow, setups={**shallow.setups, "fidelity": levels})
+    summary = runner.run_test(zoned, "b", "fem", "indentation", "coarse", tmp_path / "fem", elastic=True, log=print)
+    check = summary["elastic_check"]
+    assert check is not None, "the run did not reach 3 mm"
+    assert abs(check["exponent"] - 2.0) <= 0.3, check
+    assert abs(check["ratio"] - 1.0) <= 0.25, check
+
+
 # Issue 10's done-means, at coarse. They fail on the present models (both miss Table 4 on most layers, femcut
 # forms no chip in the cut); each tolerance says why it is what it is.
 DEM_SEEDS = (0, 1, 2)     # demcut's F-max changes with the packing: its mean over three seeds

@@ -42,6 +42,11 @@ def test_declared_fields_exist_in_the_solvers_dataclasses(solver):
     setup_fields = _destinations(FIDELITY_FIELDS, "setup.")
     assert _destinations(INDENTATION_FIELDS, "setup.") | setup_fields <= set(_fields(solver.IndentationSetup))
     assert _destinations(LINEAR_CUT_FIELDS, "setup.") | setup_fields <= set(_fields(solver.LinearCutSetup))
+    # a field declared for one method only ("fem:setup.x") must be in that method's dataclass
+    method = {"femcut": "fem", "demcut": "dem"}.get(solver.__name__)
+    if method is not None:
+        assert _destinations(INDENTATION_FIELDS, f"{method}:setup.") <= set(_fields(solver.IndentationSetup))
+        assert _destinations(LINEAR_CUT_FIELDS, f"{method}:setup.") <= set(_fields(solver.LinearCutSetup))
     for cls in (solver.Pick, solver.IndentationSetup, solver.LinearCutSetup):
         assert cls.__dataclass_params__.frozen, cls
         obj = cls()
