@@ -99,7 +99,7 @@ def calibration_inputs(study, layer, solver, fidelity):
         start = solver.material_from_micro_properties(micro, targets)
     if solver.__name__ == "femcut" and _crushed_keeps_pressure(study):
         # the law changes the strengths it is fitted to (layer b at coarse, fitted with crushed rock eroding:
-        # UCS 21.3 -> 23.7 MPa, BTS 4.05 -> 3.39 MPa with it on), so the calibration runs with it
+        # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with it on), so the calibration runs with it
         start = solver.Material.from_lab(**{k: targets[k] for k in ("density", "young", "poisson", "bts", "cohesion",
                                                                     "friction_angle_deg")},
                                          crushed_keeps_pressure=True)

@@ -76,7 +76,7 @@ def refined_near(mesh: MeshTet, lo, hi, h: float, max_rounds: int = 12) -> MeshT
     mesh conforming, those neighbours that need it, so the refinement grades out by itself. Size is the crack
     band's cbrt(6 V): a cube cell of side a in `box` gives a, and three bisections halve it. Bisection keeps
     the six tets of a cube cell in a few shapes (Kuhn's simplices): the smallest altitude of a zone refined
-    to h is that of a cube cell of side h (`cell_altitude`), and the quality does not decay with depth."""
+    to h is that of a cube cell of side h, and the quality does not decay with depth."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     log = logging.getLogger("skfem")
     level = log.level
