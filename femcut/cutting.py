@@ -50,6 +50,19 @@ class RunResult:
 
 # ------------------------------------------------------------------------------------------------ meshes
 def indentation_mesh(setup: IndentationSetup):
+    """The cube's mesh: `indentation_box`, with its tip zone bisected finer if the set-up asks for one."""
+    return tip_zone(indentation_box(setup), setup)
+
+
+def tip_zone(mesh, setup: IndentationSetup):
+    if setup.tip_resolution is None:
+        return mesh
+    ed, tw = setup.edge_distance, setup.tip_half_width
+    return refined_near(mesh, (ed - tw, -tw, -tw), (ed + tw, tw, 0.0), setup.tip_resolution)
+
+
+def indentation_box(setup: IndentationSetup):
+    """The graded tensor grid of the cube (no tip zone)."""
     sx, sy, sz = setup.model_region or setup.specimen_size
     w, ed, h = setup.fine_half_width, setup.edge_distance, setup.resolution
     hmax = max(8 * h, 6e-3)
@@ -57,11 +70,7 @@ def indentation_mesh(setup: IndentationSetup):
     x = graded_axis(0.0, sx, x_lo, ed + w, h, setup.growth, hmax, through=ed)
     y = graded_axis(-sy / 2, sy / 2, -w, w, h, setup.growth, hmax, through=0.0)
     z = graded_axis(-sz, 0.0, -setup.fine_depth, 0.0, h, setup.growth, hmax)
-    mesh = box(x, y, z)
-    if setup.tip_resolution is not None:
-        tw = setup.tip_half_width
-        mesh = refined_near(mesh, (ed - tw, -tw, -tw), (ed + tw, tw, 0.0), setup.tip_resolution)
-    return mesh
+    return box(x, y, z)
 
 
 def linear_cut_mesh(setup: LinearCutSetup, pick: Pick):
@@ -220,10 +229,10 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, mechanisms
                     resume=False, elastic=False) -> RunResult:
     material0, pick0 = material, pick
     mech, material, pick, flat = _mechanisms(material, pick, mechanisms)
-    disc = discretise(indentation_mesh(setup))
+    plain = indentation_box(setup)
+    disc = discretise(tip_zone(plain, setup))
     # a tip zone keeps the time step of the mesh without it (selective mass scaling)
-    keep_step = None if setup.tip_resolution is None else min_altitude(
-        indentation_mesh(dataclasses.replace(setup, tip_resolution=None)))
+    keep_step = None if setup.tip_resolution is None else min_altitude(plain)
     sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping,
                      min_altitude=keep_step)
     x = disc.points
