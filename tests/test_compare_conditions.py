@@ -238,6 +238,7 @@ def test_every_declared_input_goes_somewhere_known():
     kinds = {"setup", "pick", "calibrate", "start", "condition", "compare", "description", "refused-unless-0",
              "mechanism"}
     targets = set()
+    import dataclasses
     import femcut
     solvers = {"fem": femcut, "dem": demcut}
     for where, key, rule in declared_inputs():
@@ -245,7 +246,6 @@ def test_every_declared_input_goes_somewhere_known():
         if ":" in to:                     # one method's set-up field: that solver must have it
             only, to = to.split(":", 1)
             test = "IndentationSetup" if "indentation" in where else "LinearCutSetup"
-            import dataclasses
             assert to.split(".", 1)[1] in {f.name for f in dataclasses.fields(getattr(solvers[only], test))}, \
                 (where, key, rule.to)
         assert to.split(".")[0] in kinds, (where, key, rule.to)
