@@ -208,6 +208,15 @@ MODEL_FIELDS = {
     "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
                         "parallel bond; default) or softening past their peak with the layer's fracture energy",
                         to="compare.calibration_inputs"),
+    "dem_rolling_resistance": Number(0.0, 1.0, required=False, meaning="demcut's rolling resistance mu_r at grain "
+                                     "contacts (Material.rolling_resistance: the normal force's lever arm, a fraction of "
+                                     "r1 r2 / (r1 + r2), at which two grains start to roll); absent: 0, free spheres "
+                                     "(the reference study's contact). Set in the calibration's start, so the layer is "
+                                     "calibrated with it", to="compare.calibration_inputs"),
+    "dem_grain_friction": Number(0.0, 2.0, required=False, meaning="demcut's grain-grain Coulomb friction "
+                                 "coefficient (Material.friction); absent: the layer's micro-properties, else Table "
+                                 "5's 0.2 (a value fitted for Voronoi blocks, not spheres). Set in the calibration's "
+                                 "start", to="compare.calibration_inputs"),
     "fem_crushed_rock": Choice(CRUSHED_ROCK, required=False, meaning="femcut's crushed rock: erodes at full shear "
                                "damage (default), or keeps its pressure and cohesionless frictional shear and stays "
                                "(Material.crushed_keeps_pressure) in its calibration, runs and virtual lab tests",

@@ -97,6 +97,12 @@ def calibration_inputs(study, layer, solver, fidelity):
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
         start = solver.material_from_micro_properties(micro, targets)
+    contacts = _dem_contacts(study) if solver.__name__ == "demcut" else {}
+    if contacts:
+        # the calibration fits the bonds' strengths around the contacts the study asks for
+        if start is None:
+            start = solver.start_material(targets["density"], targets["young"], targets["ucs"], targets["bts"])
+        start = dataclasses.replace(start, **contacts)
     if solver.__name__ == "femcut" and _crushed_keeps_pressure(study):
         # the law changes the strengths it is fitted to (layer b at coarse, fitted with crushed rock eroding:
         # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with it on), so the calibration runs with it
@@ -104,6 +110,13 @@ def calibration_inputs(study, layer, solver, fidelity):
                                                                     "friction_angle_deg")},
                                          crushed_keeps_pressure=True)
     return targets, study.test_setup("linear_cut", fidelity), start
+
+
+def _dem_contacts(study):
+    """{demcut Material field: value} of the grain contacts the study's [model] sets (none: the start's)."""
+    model = study.setups.get("model", {})
+    names = {"dem_rolling_resistance": "rolling_resistance", "dem_grain_friction": "friction"}
+    return {field: float(model[key]) for key, field in names.items() if model.get(key) is not None}
 
 
 def _crushed_keeps_pressure(study):

@@ -24,13 +24,13 @@ _purge_stale(_Path(__file__).parent)
 
 from .params import Material, Pick, IndentationSetup, LinearCutSetup
 from .result import RunResult
-from .calibrate import calibrate, Calibration, table5_material, material_from_micro_properties
+from .calibrate import calibrate, Calibration, table5_material, material_from_micro_properties, start_material
 from .cutting import run_indentation, run_linear_cut
 from .mechanisms import MECHANISMS, Confinement, Moisture, Joints, Wear, Rate
 from .virtual_tests import virtual_test, LabResult
 
 __version__ = "0.2.0"
 
-__all__ = ["material_from_micro_properties", "Material", "Pick", "IndentationSetup", "LinearCutSetup", "RunResult", "Calibration",
+__all__ = ["material_from_micro_properties", "start_material", "Material", "Pick", "IndentationSetup", "LinearCutSetup", "RunResult", "Calibration",
            "calibrate", "table5_material", "run_indentation", "run_linear_cut", "MECHANISMS", "Confinement",
            "Moisture", "Joints", "Wear", "Rate", "virtual_test", "LabResult"]

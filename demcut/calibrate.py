@@ -70,7 +70,7 @@ def table5_material(density=2740.0):
                     bond_friction_angle_deg=20.0)
 
 
-def _start(density, young, ucs, bts):
+def start_material(density, young, ucs, bts):
     """Generic start: Table 5 scaled by the layer's E and BTS relative to layer b's (E 3.10 GPa,
     BTS 4.13 MPa, UCS 21.35 MPa); interaction range from the target UCS/BTS; c/sigma scaled by the
     UCS/BTS ratio, or at its bound with the moment contribution from the default sensitivity when
@@ -99,7 +99,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     the bonds soften with it (mechanisms/softening.py) in the virtual tests and in the calibrated Material;
     None keeps the start's (brittle bonds unless the start says otherwise)."""
     t0 = time.time()
-    mat = start if start is not None else _start(density, young, ucs, bts)
+    mat = start if start is not None else start_material(density, young, ucs, bts)
     mat = replace(mat, density=density)
     if fracture_energy is not None:
         mat = replace(mat, fracture_energy=fracture_energy)

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from . import laws, timestep
-from .mechanisms import softening
+from .mechanisms import rolling, softening
 from .timestep import DT_SAFETY
 from .laws import (interaction_forces_serial, interaction_forces_parallel, interaction_energy, NPAR,
                    INTACT, BROKEN, CONTACT)
@@ -179,8 +179,9 @@ class Simulation:
     def rebuild(self):
         """New contact list (bonded pairs excluded), keeping the bond prefix and carried histories."""
         nb = self.nb
-        ci, cj, cfs, cnp = contact_pairs(self.pos, self.rad, self.skin, self.bptr, self.bpartner,
-                                         self.ii[nb:], self.jj[nb:], self.fs[nb:], self.nprev[nb:])
+        ci, cj, cfs, cnp, cmb = contact_pairs(self.pos, self.rad, self.skin, self.bptr, self.bpartner,
+                                              self.ii[nb:], self.jj[nb:], self.fs[nb:], self.nprev[nb:],
+                                              self.mb[nb:])
         mc = len(ci)
 
         def cat(a, tail):
@@ -188,7 +189,7 @@ class Simulation:
         self.ii = cat(self.ii, ci); self.jj = cat(self.jj, cj)
         self.kind = cat(self.kind, np.full(mc, CONTACT, np.int8))
         self.d0 = cat(self.d0, np.zeros(mc)); self.nprev = cat(self.nprev, cnp); self.fs = cat(self.fs, cfs)
-        self.mb = cat(self.mb, np.zeros((mc, 3))); self.mt = cat(self.mt, np.zeros(mc))
+        self.mb = cat(self.mb, cmb); self.mt = cat(self.mt, np.zeros(mc))
         self.sig_t = cat(self.sig_t, np.zeros(mc)); self.coh = cat(self.coh, np.zeros(mc))
         self.broken_step = cat(self.broken_step, np.full(mc, -1, np.int64))
         self.crack_type = cat(self.crack_type, np.zeros(mc, np.int8))
@@ -342,4 +343,6 @@ def material_par(mat, *, damping, elastic=False):
     p[laws.DAMP] = damping
     p[laws.ELASTIC] = 1.0 if elastic else 0.0
     p[laws.MU_J] = 0.0          # joint friction: set by mechanisms/joints.py when joints are on
+    rolling.check(mat.rolling_resistance)
+    p[laws.MU_R] = mat.rolling_resistance
     return p

@@ -15,11 +15,13 @@ from numba import njit, prange
 
 from .twins import serial_and_parallel
 from .mechanisms.softening import failure_index, ductility, damage_at
+from .mechanisms.rolling import rolling_stiffness, rolling_moment, rolling_energy
 
 # indices into the law-parameter vector `par`
 # GF: the bonds' fracture energy per unit bond area (mechanisms/softening.py), 0 for brittle bonds
-LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ, GF = range(15)
-NPAR = 15
+# MU_R: the contacts' rolling resistance mu_r (mechanisms/rolling.py), 0 for none
+LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ, GF, MU_R = range(16)
+NPAR = 16
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
@@ -62,6 +64,7 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
     elastic = par[ELASTIC] > 0.5
     muj = par[MU_J]
     gf = par[GF]
+    mu_r = par[MU_R]
     n_t = 0
     n_s = 0
     fric = 0.0
@@ -131,6 +134,8 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                     # the shear history, which is zero now, so it needs no update until the pair touches.)
                     if fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0:
                         fs[k, 0] = 0.0; fs[k, 1] = 0.0; fs[k, 2] = 0.0
+                    if mu_r > 0.0:
+                        mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
                     continue
                 inv_d = 1.0 / d
                 nx = dx * inv_d
@@ -304,8 +309,18 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                             sc = fmax / smag
                             sx *= sc; sy *= sc; sz *= sc
                         fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
+                        if mu_r > 0.0 and law == LAW_PARALLEL_BOND and not joint:
+                            kr, rr = rolling_stiffness(kn, ri, rj, mu_r)
+                            mx, my, mz, lost = rolling_moment(
+                                mb[k, 0], mb[k, 1], mb[k, 2], ax, ay, az, nx, ny, nz,
+                                (angvel[j, 0] - angvel[i, 0]) * dt, (angvel[j, 1] - angvel[i, 1]) * dt,
+                                (angvel[j, 2] - angvel[i, 2]) * dt, kr, mu_r * rr * Fc)
+                            mb[k, 0] = mx; mb[k, 1] = my; mb[k, 2] = mz
+                            fric += lost
                     else:
                         sx = 0.0; sy = 0.0; sz = 0.0
+                        if mu_r > 0.0:
+                            mb[k, 0] = 0.0; mb[k, 1] = 0.0; mb[k, 2] = 0.0
                 fs[k, 0] = sx; fs[k, 1] = sy; fs[k, 2] = sz
                 fx = fnx + keep * sx; fy = fny + keep * sy; fz = fnz + keep * sz
                 # torque of the force about each centre: contact point at +li n from i, -lj n from j
@@ -367,6 +382,9 @@ def interaction_energy(pos, rad, inter, par):
             if d < Lc:
                 kn = 2.0 * Ec * ri * rj / L if law == LAW_JCFPM else np.pi * rmin * rmin * Ec / L
                 e += 0.5 * kn * (Lc - d) ** 2 + 0.5 * s2 / (kn / kratio)
+                if par[MU_R] > 0.0 and law == LAW_PARALLEL_BOND:
+                    kr, _ = rolling_stiffness(kn, ri, rj, par[MU_R])
+                    e += rolling_energy(mb[k, 0], mb[k, 1], mb[k, 2], kr)
     return e
 
 

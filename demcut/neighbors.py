@@ -126,9 +126,9 @@ def csr_by_first(n, ii, jj):
 
 
 @njit(cache=True)
-def contact_pairs(pos, rad, skin, bptr, bpartner, old_ii, old_jj, old_fs, old_np):
-    """New contact list excluding bonded pairs, with shear history (fs, previous normal) carried
-    over from the old list where the pair persists."""
+def contact_pairs(pos, rad, skin, bptr, bpartner, old_ii, old_jj, old_fs, old_np, old_mb):
+    """New contact list excluding bonded pairs, with the history (shear force, previous normal, rolling
+    moment) carried over from the old list where the pair persists."""
     ci, cj = find_pairs(pos, rad, 1.0, skin)
     n = len(rad)
     keep = np.ones(len(ci), np.bool_)
@@ -142,6 +142,7 @@ def contact_pairs(pos, rad, skin, bptr, bpartner, old_ii, old_jj, old_fs, old_np
     optr, opartner, oidx = csr_by_first(n, old_ii, old_jj)
     fs = np.zeros((len(ci), 3))
     nprev = np.zeros((len(ci), 3))
+    mb = np.zeros((len(ci), 3))
     for k in range(len(ci)):
         i = ci[k]; j = cj[k]
         found = False
@@ -151,13 +152,14 @@ def contact_pairs(pos, rad, skin, bptr, bpartner, old_ii, old_jj, old_fs, old_np
                 for c in range(3):
                     fs[k, c] = old_fs[o, c]
                     nprev[k, c] = old_np[o, c]
+                    mb[k, c] = old_mb[o, c]
                 found = True
                 break
         if not found:
             dx = pos[j, 0] - pos[i, 0]; dy = pos[j, 1] - pos[i, 1]; dz = pos[j, 2] - pos[i, 2]
             d = np.sqrt(dx * dx + dy * dy + dz * dz)
             nprev[k, 0] = dx / d; nprev[k, 1] = dy / d; nprev[k, 2] = dz / d
-    return ci, cj, fs, nprev
+    return ci, cj, fs, nprev, mb
 
 
 @njit(cache=True)

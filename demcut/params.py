@@ -33,6 +33,10 @@ class Material:
     # crack costs G whatever the grain size (mechanisms/softening.py); 0: brittle bonds (the reference
     # study's PFC3D parallel bond)
     fracture_energy: float = 0.0
+    # mu_r: rolling resistance at contacts, the normal force's lever arm (a fraction of R_r = r1 r2 / (r1 + r2))
+    # at which two touching grains start to roll over each other (mechanisms/rolling.py); 0: none (free spheres,
+    # the reference study's PFC3D contact)
+    rolling_resistance: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ DT_SAFETY = 0.7
 
 
 @njit(cache=True)
-def _row_sums(pos, rad, mass, inertia, free, ii, jj, nb, law, Ec, kratio, Eb, lam):
+def _row_sums(pos, rad, mass, inertia, free, ii, jj, nb, law, Ec, kratio, Eb, lam, mu_r):
     """Absolute row sums of M^-1/2 K M^-1/2 (6 dofs a particle: ux uy uz, rx ry rz)."""
     n = len(rad)
     rows = np.zeros(6 * n)
@@ -59,6 +59,10 @@ def _row_sums(pos, rad, mass, inertia, free, ii, jj, nb, law, Ec, kratio, Eb, la
                 kb = 0.25 * np.pi * Rb ** 4 * Eb / L
         ks = kn / kratio
         kt = 2.0 * kb / kratio
+        if mu_r > 0.0 and law != laws.LAW_JCFPM:
+            # the contact's rolling spring (mechanisms/rolling.py; no twist): a broken bond gets it too
+            rr = ri * rj / L
+            kb = max(kb, 2.25 * kc * mu_r * mu_r * rr * rr)
         li = ri + 0.5 * (d - L)
         lj = d - li
         # contact-point displacement delta = u_j - u_i + lj [n]x theta_j + li [n]x theta_i, [n]x the
@@ -115,7 +119,7 @@ def critical_dt(sim, safety=DT_SAFETY):
     free = sim.fixmode != 1
     rows = _row_sums(sim.pos, sim.rad, sim.mass, sim.inertia, free, sim.ii.astype(np.int64),
                      sim.jj.astype(np.int64), int(sim.nb), law, par[laws.EC], par[laws.KRATIO], par[laws.EB],
-                     par[laws.LAMBDA])
+                     par[laws.LAMBDA], par[laws.MU_R])
     rows = rows.reshape(-1, 6)
     # a wall or the pick presses on any particle: its spring (twice a pair's, walls.py) on the translations
     rows[:, :3] += (np.pi * sim.rad * par[laws.EC] / sim.mass)[:, None]

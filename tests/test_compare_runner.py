@@ -116,6 +116,27 @@ def test_fracture_energy_reaches_femcut_always_and_demcut_with_softening_bonds(s
     assert g == pytest.approx(1.2e6 ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9), rel=1e-12)
 
 
+def test_grain_contacts_of_the_model_reach_demcuts_calibration_start_only(study):
+    """[model] dem_grain_friction and dem_rolling_resistance are set in demcut's start material (from the
+    layer's micro-properties where it has them, else demcut's own start), so the layer is calibrated with
+    them; they change demcut's calibration key and nothing of femcut's."""
+    import dataclasses
+    import demcut
+    import femcut
+    model = {"dem_grain_friction": 0.5, "dem_rolling_resistance": 0.3}
+    rough = dataclasses.replace(study, setups={**study.setups, "model": model})
+    for layer in ("b", "a"):                      # b has Table 5 micro-properties, a has none
+        plain = runner.calibration_inputs(study, layer, demcut, "smoke")[2]
+        start = runner.calibration_inputs(rough, layer, demcut, "smoke")[2]
+        assert start.friction == 0.5 and start.rolling_resistance == 0.3
+        base = plain if plain is not None else demcut.start_material(*(
+            runner.lab_targets(study.layer(layer))[k] for k in ("density", "young", "ucs", "bts")))
+        assert dataclasses.replace(start, friction=base.friction, rolling_resistance=0.0) == base
+        assert (runner._calibration_key(rough, layer, "dem", "smoke", 0, demcut)
+                != runner._calibration_key(study, layer, "dem", "smoke", 0, demcut))
+    assert runner.calibration_inputs(rough, "b", femcut, "smoke") == runner.calibration_inputs(study, "b", femcut, "smoke")
+
+
 def test_energy_shares_are_fractions_of_the_picks_work():
     from compare.runner import energy_shares
     fem = energy_shares({"energy": {"work_pick": 2.0, "damping": 0.5, "friction": 0.2, "kinetic": 0.1}})

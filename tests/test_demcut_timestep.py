@@ -52,7 +52,7 @@ def test_the_bounds_row_sums_are_those_of_the_assembled_matrix():
         nb = sim.nb
         return _row_sums(sim.pos, sim.rad, sim.mass, sim.inertia, np.ones(sim.n, bool), sim.ii[:nb].astype(np.int64),
                          sim.jj[:nb].astype(np.int64), nb, int(sim.par[0]), sim.par[1], sim.par[2], sim.par[4],
-                         sim.par[5])
+                         sim.par[5], 0.0)
     pair = Simulation(np.array([[0.0, 0, 0], [0.8e-3, 0.5e-3, 0.3e-3]]), np.array([0.5e-3, 0.45e-3]), 2700.0,
                       material_par(Material(), damping=0.0, elastic=True))
     pair.bond(gamma=1.2, tensile=1e9, cohesion=1e9)
