@@ -204,6 +204,7 @@ FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm", meaning="parti
 # The model's physics where the evidence has not settled it (docs/physics.md): each a named switch, off by default
 BOND_MODELS = ("brittle", "softening")
 CRUSHED_ROCK = ("erodes", "keeps_pressure")
+BOND_FRICTION = ("start", "fitted")
 MODEL_FIELDS = {
     "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
                         "parallel bond; default) or softening past their peak with the layer's fracture energy",
@@ -217,6 +218,10 @@ MODEL_FIELDS = {
                                  "coefficient (Material.friction); absent: the layer's micro-properties, else Table "
                                  "5's 0.2 (a value fitted for Voronoi blocks, not spheres). Set in the calibration's "
                                  "start", to="compare.calibration_inputs"),
+    "dem_bond_friction": Choice(BOND_FRICTION, required=False, meaning="demcut's bonds' friction angle: the "
+                                "calibration start's (Table 5's 20 deg; default), or fitted with a virtual triaxial to "
+                                "the layer's friction angle, a fourth calibration target beside UCS, BTS and E",
+                                to="compare.calibration_inputs"),
     "fem_crushed_rock": Choice(CRUSHED_ROCK, required=False, meaning="femcut's crushed rock: erodes at full shear "
                                "damage (default), or keeps its pressure and cohesionless frictional shear and stays "
                                "(Material.crushed_keeps_pressure) in its calibration, runs and virtual lab tests",

@@ -97,6 +97,8 @@ def calibration_inputs(study, layer, solver, fidelity):
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
         start = solver.material_from_micro_properties(micro, targets)
+    if solver.__name__ == "demcut" and study.setups.get("model", {}).get("dem_bond_friction", "start") == "fitted":
+        targets["fit_friction_angle"] = True  # the bonds' friction angle fitted to the layer's, with a triaxial
     contacts = _dem_contacts(study) if solver.__name__ == "demcut" else {}
     if contacts:
         # the calibration fits the bonds' strengths around the contacts the study asks for
@@ -197,6 +199,9 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     achieved = {"ucs_mpa": cal.achieved["ucs"] / units.MPA, "bts_mpa": cal.achieved["bts"] / units.MPA,
                 "e_gpa": cal.achieved["young"] / units.GPA}
     target = {"ucs_mpa": lay.ucs_mpa, "bts_mpa": lay.bts_mpa, "e_gpa": lay.e_gpa}
+    if "friction_angle_deg" in cal.achieved:      # a fourth target (demcut, [model] dem_bond_friction = "fitted")
+        achieved["friction_angle_deg"] = cal.achieved["friction_angle_deg"]
+        target["friction_angle_deg"] = lay.friction_angle_deg
     rel = {k: achieved[k] / target[k] - 1.0 for k in target}
     data = {
         "method": method, "layer": layer, "fidelity": fidelity, "seed": seed, "study": str(study.folder),

@@ -51,6 +51,9 @@ RATIO_BETA1 = {1.2: 5.5, 1.5: 7.7, 1.8: 11.9}
 def interaction_range_for(ratio):
     return next(g for r, g in RANGE_BY_RATIO if ratio <= r)
 TOLERANCE = 0.10                 # UCS and BTS within 10 % (issue 3 target at coarse fidelity)
+PHI_TOLERANCE_DEG = 1.5          # the fitted friction angle within 1.5 deg (one seed's triaxial scatter is ~1 deg)
+PHI_TRIALS = 5
+PHI_B_BOUNDS = (0.0, 70.0)       # the bonds' friction angle searched within this range, deg
 
 
 @dataclass
@@ -93,11 +96,15 @@ def start_material(density, young, ucs, bts):
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, max_iterations=None, journal=None, fracture_energy=None):
+              seed=0, progress=None, start=None, max_iterations=None, journal=None, fracture_energy=None,
+              fit_friction_angle=False):
     """`journal`: a file path where finished trials are kept, so that an interrupted calibration resumes
     (trials.py); it is removed when the calibration finishes. `fracture_energy`: the rock's G (J/m2); given,
     the bonds soften with it (mechanisms/softening.py) in the virtual tests and in the calibrated Material;
-    None keeps the start's (brittle bonds unless the start says otherwise)."""
+    None keeps the start's (brittle bonds unless the start says otherwise). `fit_friction_angle`: after UCS,
+    BTS and E, the bonds' friction angle is fitted to `friction_angle_deg` with a virtual triaxial
+    (`fit_bond_friction`); otherwise it stays the start's (Table 5: 20 deg) and the friction angle is not a
+    target."""
     t0 = time.time()
     mat = start if start is not None else start_material(density, young, ucs, bts)
     mat = replace(mat, density=density)
@@ -181,8 +188,21 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
                       bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta_new)
     err, mat_best, ach = best
-    trials.finish()
     notes = []
+    phi_trials = []
+    if fit_friction_angle:
+        mat_best, phi_trials = fit_bond_friction(mat_best, ach["ucs"], ucs, friction_angle_deg, resolution, fidelity,
+                                                 seed=seed, young=young)
+        # the strengths the material now has (the bonds' friction moves them little: the check says how little)
+        u = ucs_test(mat_best, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
+        b = brazilian_test(mat_best, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
+        ach = {"ucs": u.strength, "bts": b.strength, "young": u.young,
+               "friction_angle_deg": phi_trials[-1]["friction_angle_deg"]}
+        err = max(abs(u.strength / ucs - 1), abs(b.strength / bts - 1))
+        if abs(ach["friction_angle_deg"] - friction_angle_deg) > PHI_TOLERANCE_DEG:
+            notes.append("friction angle %.1f deg after %d triaxial trials, target %.1f"
+                         % (ach["friction_angle_deg"], len(phi_trials), friction_angle_deg))
+    trials.finish()
     r_best = ach["ucs"] / ach["bts"]
     if abs(r_best / target_ratio - 1) > TOLERANCE:
         notes.append("target UCS/BTS %.2f not reached: closest %.2f (sphere bonded models saturate in "
@@ -190,12 +210,59 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                      % (target_ratio, r_best, mat_best.bond_range, Q_BOUNDS, BETA_BOUNDS))
     if err > TOLERANCE:
         notes.append("UCS/BTS misfit after %d iterations: max relative error %.1f %%" % (len(its), 100 * err))
+    its += phi_trials
     return Calibration(material=mat_best, achieved=ach, iterations=its, notes="; ".join(notes),
                        wall_s=time.time() - t0,
                        targets={"ucs": ucs, "bts": bts, "young": young, "poisson": poisson,
                                 "cohesion": cohesion, "friction_angle_deg": friction_angle_deg,
                                 "resolution": resolution, "fidelity": fidelity, "seed": seed,
                                 "fracture_energy": fracture_energy})
+
+
+def fit_bond_friction(mat, ucs_model, ucs_target, friction_angle_deg, resolution, fidelity, *, seed=0, young=3e9,
+                      max_trials=PHI_TRIALS):
+    """(material, trials): the bonds' friction angle phi_b fitted so that a virtual triaxial at sigma3 = UCS / 2
+    gives the target friction angle, read as the lab reads it: phi = asin((k - 1) / (k + 1)) with k the slope
+    (sigma1 - UCS) / sigma3 from the model's own UCS `ucs_model`.
+
+    Why phi_b: the peak of a confined bonded packing is its bonds' shear failure, c_b - sigma_n tan(phi_b), so
+    phi_b sets how the peak grows with the confinement, and it leaves the UCS and the BTS almost where they are
+    (layer b at coarse, phi_b 20 -> 35 deg: UCS 22.61 -> 22.61 MPa, BTS 4.20 -> 4.20 MPa, phi 38.2 -> 42.3 deg:
+    benchmarks/dem_phi_sensitivity.py). The grain friction and the rolling resistance barely move it; calibrated
+    with rougher grains the bonds come out weaker in shear and the friction angle falls
+    (benchmarks/dem_rolling.py). A secant step on tan(phi_b) against k, from a first step of 15 deg."""
+    sigma3 = 0.5 * ucs_target
+    k_target = (1 + math.sin(math.radians(friction_angle_deg))) / (1 - math.sin(math.radians(friction_angle_deg)))
+    trials = []
+    lo, hi = PHI_B_BOUNDS
+    best = None
+    for n in range(max_trials):
+        r = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs_target, young_guess=young,
+                     confining_stress=sigma3)
+        k = (r.strength - ucs_model) / sigma3
+        phi = math.degrees(math.asin(min(max((k - 1) / (k + 1), -1.0), 1.0)))
+        trials.append({"iteration": f"phi{n}", "bond_friction_angle_deg": mat.bond_friction_angle_deg,
+                       "confining_stress": sigma3, "triaxial_peak": r.strength, "k": k, "friction_angle_deg": phi,
+                       "wall_s": r.wall_s})
+        if best is None or abs(phi - friction_angle_deg) < abs(best[1]["friction_angle_deg"] - friction_angle_deg):
+            best = (mat, trials[-1])
+        if abs(phi - friction_angle_deg) <= PHI_TOLERANCE_DEG:
+            break
+        t = math.tan(math.radians(mat.bond_friction_angle_deg))
+        if len(trials) >= 2 and trials[-1]["k"] != trials[-2]["k"]:
+            t0 = math.tan(math.radians(trials[-2]["bond_friction_angle_deg"]))
+            slope = (trials[-1]["k"] - trials[-2]["k"]) / (t - t0)
+            t_new = t + (k_target - k) / slope if slope > 0 else math.inf
+        else:
+            t_new = math.tan(math.radians(mat.bond_friction_angle_deg + math.copysign(15.0, k_target - k)))
+        phi_b = min(max(math.degrees(math.atan(t_new)) if math.isfinite(t_new) else hi, lo), hi)
+        if phi_b == mat.bond_friction_angle_deg:
+            break
+        mat = replace(mat, bond_friction_angle_deg=phi_b)
+    mat, last = best
+    # the trial list ends with the chosen material's
+    trials.append(dict(last, iteration="phi"))
+    return mat, trials
 
 
 def material_from_micro_properties(micro, targets=None):

@@ -137,6 +137,18 @@ def test_grain_contacts_of_the_model_reach_demcuts_calibration_start_only(study)
     assert runner.calibration_inputs(rough, "b", femcut, "smoke") == runner.calibration_inputs(study, "b", femcut, "smoke")
 
 
+def test_fitted_bond_friction_is_a_fourth_target_of_demcut_only(study):
+    import dataclasses
+    import demcut
+    import femcut
+    fitted = dataclasses.replace(study, setups={**study.setups, "model": {"dem_bond_friction": "fitted"}})
+    assert runner.calibration_inputs(fitted, "b", demcut, "smoke")[0]["fit_friction_angle"] is True
+    assert "fit_friction_angle" not in runner.calibration_inputs(study, "b", demcut, "smoke")[0]
+    assert "fit_friction_angle" not in runner.calibration_inputs(fitted, "b", femcut, "smoke")[0]
+    assert (runner._calibration_key(fitted, "b", "dem", "smoke", 0, demcut)
+            != runner._calibration_key(study, "b", "dem", "smoke", 0, demcut))
+
+
 def test_energy_shares_are_fractions_of_the_picks_work():
     from compare.runner import energy_shares
     fem = energy_shares({"energy": {"work_pick": 2.0, "damping": 0.5, "friction": 0.2, "kinetic": 0.1}})

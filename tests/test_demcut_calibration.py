@@ -36,3 +36,18 @@ def test_coarse_calibration_layer_b():
                   friction_angle_deg=42.52, resolution=1e-3, fidelity="coarse", start=table5_material(2750))
     assert abs(c.achieved["ucs"] / 21.35e6 - 1) < 0.10, c.iterations
     assert abs(c.achieved["bts"] / 4.13e6 - 1) < 0.10, c.iterations
+
+
+def test_bond_friction_fit_moves_the_triaxial_friction_angle_to_the_target():
+    """The fourth target ([model] dem_bond_friction = "fitted"): from Table 5's phi_b = 20 deg the smoke prism of
+    layer b reads phi ~32 deg at sigma3 = UCS / 2 (lab 42.5); two trials of the fit raise phi_b and the friction
+    angle the triaxial reads, and the material returned is the trial closest to the target."""
+    from demcut.calibrate import fit_bond_friction
+    from demcut.virtual_tests import ucs_test
+    m = replace(table5_material(2750), bond_tensile_strength=4.87e6, bond_cohesion=18.6e6)
+    ucs = ucs_test(m, 2e-3, "smoke", ucs_guess=21e6, young_guess=3.1e9).strength
+    fitted, trials = fit_bond_friction(m, ucs, 21.35e6, 42.52, 2e-3, "smoke", young=3.1e9, max_trials=2)
+    phis = [t["friction_angle_deg"] for t in trials[:2]]
+    assert trials[0]["bond_friction_angle_deg"] == 20.0 and trials[1]["bond_friction_angle_deg"] == 35.0
+    assert phis[1] > phis[0] + 2.0, trials
+    assert fitted.bond_friction_angle_deg == 35.0 and trials[-1]["friction_angle_deg"] == phis[1]
