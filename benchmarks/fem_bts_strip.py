@@ -13,7 +13,6 @@ sin(2 alpha) / (2 alpha) of that (Hondros): 0.98 at 6 deg, 0.97 at 12, 0.93 at 2
 Writes benchmarks/results/fem_bts_strip_<angles>_<laws>.json.
 """
 import dataclasses
-import importlib
 import json
 import sys
 import time
@@ -26,7 +25,6 @@ from compare.metrics import summarize_indentation
 from compare.runner import build_inputs, calibration_inputs
 
 HERE = Path(__file__).resolve().parent
-fcal = importlib.import_module("femcut.calibrate")   # the module (femcut.calibrate is also the function's name)
 
 
 def main():
@@ -37,18 +35,15 @@ def main():
     study0 = load_study(HERE.parent / "cases" / "chuanyandong")
     pick, base, cfg = build_inputs(study0, femcut, "indentation", "coarse")
     setup = dataclasses.replace(base, tip_resolution=0.25 * units.MM)
-    vt0, n_it = fcal.FIDELITY_TESTS["coarse"]
     out = {"angles": angles, "laws": laws, "tip_radii_mm": radii, "rows": []}
     for law, layer in [(law, layer) for law in laws for layer in layers]:
         study = dataclasses.replace(study0, setups={**study0.setups, "model": {"fem_crushed_rock": law}})
         targets, cal_setup, start = calibration_inputs(study, layer, femcut, "coarse")
         lab = [sp.fmax_kn for sp in study.specimens_of(layer)]
         for angle in angles:
-            fcal.FIDELITY_TESTS["coarse"] = (dataclasses.replace(vt0, strip_half_angle_deg=angle), n_it)
             t0 = time.perf_counter()
             cal = femcut.calibrate(**targets, resolution=cal_setup["resolution_mm"] * units.MM, fidelity="coarse",
-                                   start=start)
-            fcal.FIDELITY_TESTS["coarse"] = (vt0, n_it)
+                                   start=start, bts_strip_half_angle_deg=angle)
             m = cal.material
             row = {"layer": layer, "law": law, "strip_half_angle_deg": angle, "achieved": cal.achieved,
                    "lab_fmax_kn": lab,

@@ -222,6 +222,11 @@ MODEL_FIELDS = {
                                 "calibration start's (Table 5's 20 deg; default), or fitted with a virtual triaxial to "
                                 "the layer's friction angle, a fourth calibration target beside UCS, BTS and E",
                                 to="compare.calibration_inputs"),
+    "fem_brazilian_strip_deg": Number(0.0, 45.0, low_open=True, required=False, unit="deg", meaning="half-angle of "
+                                      "the arc over which femcut's virtual Brazilian disc is loaded, in its "
+                                      "calibration and in `rockcut lab`; absent: 6 deg. A narrow strip makes the "
+                                      "disc fail from under it, so the fit's tensile strength exceeds the BTS",
+                                      to="compare.calibration_inputs"),
     "fem_crushed_rock": Choice(CRUSHED_ROCK, required=False, meaning="femcut's crushed rock: erodes at full shear "
                                "damage (default), or keeps its pressure and cohesionless frictional shear and stays "
                                "(Material.crushed_keeps_pressure) in its calibration, runs and virtual lab tests",

@@ -105,6 +105,9 @@ def calibration_inputs(study, layer, solver, fidelity):
         if start is None:
             start = solver.start_material(targets["density"], targets["young"], targets["ucs"], targets["bts"])
         start = dataclasses.replace(start, **contacts)
+    strip = _fem_strip(study) if solver.__name__ == "femcut" else None
+    if strip is not None:
+        targets["bts_strip_half_angle_deg"] = strip
     if solver.__name__ == "femcut" and _crushed_keeps_pressure(study):
         # the law changes the strengths it is fitted to (layer b at coarse, fitted with crushed rock eroding:
         # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with it on), so the calibration runs with it
@@ -119,6 +122,12 @@ def _dem_contacts(study):
     model = study.setups.get("model", {})
     names = {"dem_rolling_resistance": "rolling_resistance", "dem_grain_friction": "friction"}
     return {field: float(model[key]) for key, field in names.items() if model.get(key) is not None}
+
+
+def _fem_strip(study):
+    """femcut's Brazilian strip half-angle in deg from the study's [model], or None (femcut's own)."""
+    value = study.setups.get("model", {}).get("fem_brazilian_strip_deg")
+    return None if value is None else float(value)
 
 
 def _crushed_keeps_pressure(study):
@@ -605,8 +614,11 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     if finished is not None:
         return finished
     printer = progress_for(f"{method} {test} {layer} {fidelity}", lab=True)
+    extra = {}
+    if method == "fem" and _fem_strip(study) is not None:  # the strip the layer was calibrated with
+        extra["bts_strip_half_angle_deg"] = _fem_strip(study)
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
-                              resolution=resolution, fidelity=fidelity, seed=seed, progress=printer)
+                              resolution=resolution, fidelity=fidelity, seed=seed, progress=printer, **extra)
     printer.done()
     young = float(res.young)
     data = {"method": method, "layer": layer, "test": test, "fidelity": fidelity, "seed": seed,

@@ -25,6 +25,21 @@ FIDELITY_TESTS = {
 }
 
 
+def virtual_test_setup(fidelity, bts_strip_half_angle_deg=None):
+    """(VirtualTestSetup, iteration budget) of a fidelity, with the Brazilian strip's half-angle if given.
+
+    A disc loaded over +-6 deg (about two 2.5 mm rim elements at coarse) fails from under its strips before its
+    centre's tension reaches the rock's: layer b's fit needs a tensile strength of 5.36 MPa for a BTS of 4.04,
+    and 11.75 MPa with the crushed rock kept (crushed_keeps_pressure). Over +-12 deg the fits land at 3.84 and
+    3.80 MPa (femcut/README.md, benchmarks/fem_bts_strip.py)."""
+    vt, max_iter = FIDELITY_TESTS[fidelity]
+    if bts_strip_half_angle_deg is not None:
+        if not 0.0 < bts_strip_half_angle_deg <= 45.0:
+            raise ValueError(f"bts_strip_half_angle_deg = {bts_strip_half_angle_deg!r}: expected a number in (0, 45] deg")
+        vt = dataclasses.replace(vt, strip_half_angle_deg=float(bts_strip_half_angle_deg))
+    return vt, max_iter
+
+
 @dataclasses.dataclass
 class Calibration:
     material: Material
@@ -36,11 +51,13 @@ class Calibration:
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
-              seed=0, progress=None, start=None, tolerance=0.03, fracture_energy=None, journal=None) -> Calibration:
+              seed=0, progress=None, start=None, tolerance=0.03, fracture_energy=None, journal=None,
+              bts_strip_half_angle_deg=None) -> Calibration:
     """`journal`: a file path where finished trials are kept, so that an interrupted calibration resumes
-    (trials.py); it is removed when the calibration finishes."""
+    (trials.py); it is removed when the calibration finishes. `bts_strip_half_angle_deg`: the Brazilian disc's
+    loaded arc (`virtual_test_setup`; None: the fidelity's, 6 deg)."""
     t0 = time.perf_counter()
-    vt, max_iter = FIDELITY_TESTS[fidelity]
+    vt, max_iter = virtual_test_setup(fidelity, bts_strip_half_angle_deg)
     trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
                                           cohesion=cohesion, friction_angle_deg=friction_angle_deg, vt=vt,
                                           max_iter=max_iter, start=start, tolerance=tolerance,

@@ -190,13 +190,14 @@ KINDS = ("ucs", "bts", "triaxial")
 
 
 def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechanisms=(), resolution,
-                 fidelity, seed=0, progress=None) -> LabResult:
-    """A virtual lab test of `material` at the fidelity's specimen mesh (calibrate.FIDELITY_TESTS).
+                 fidelity, seed=0, progress=None, bts_strip_half_angle_deg=None) -> LabResult:
+    """A virtual lab test of `material` at the fidelity's specimen mesh (calibrate.FIDELITY_TESTS), the
+    Brazilian disc loaded over `bts_strip_half_angle_deg` if given (calibrate.virtual_test_setup).
 
     `resolution` is the cutting-zone resolution and `seed` the run's seed, both recorded only: the specimens
     carry their own mesh (as in `calibrate`) and have no random draw; a Joints draws its offset from its
     own `seed` field (which compare fills from the run's seed) unless its `offset` fixes it."""
-    from .calibrate import FIDELITY_TESTS     # calibrate imports this module
+    from .calibrate import FIDELITY_TESTS, virtual_test_setup     # calibrate imports this module
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: one of {', '.join(KINDS)}")
     if fidelity not in FIDELITY_TESTS:
@@ -209,7 +210,7 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     mech = mech_.collect(mechanisms)
     mat = mech_.strength_material(material, mech)
     joints = mech.get("joints")
-    vt, _ = FIDELITY_TESTS[fidelity]
+    vt, _ = virtual_test_setup(fidelity, bts_strip_half_angle_deg)
     ignored = [type(mech[k]).__name__ for k in ("confinement", "wear") if k in mech]
     if kind == "bts":
         r = brazilian_test(mat, vt, joints=joints)

@@ -149,6 +149,18 @@ def test_fitted_bond_friction_is_a_fourth_target_of_demcut_only(study):
             != runner._calibration_key(study, "b", "dem", "smoke", 0, demcut))
 
 
+def test_brazilian_strip_of_the_model_reaches_femcuts_calibration_only(study):
+    import dataclasses
+    import demcut
+    import femcut
+    wide = dataclasses.replace(study, setups={**study.setups, "model": {"fem_brazilian_strip_deg": 12.0}})
+    assert runner.calibration_inputs(wide, "b", femcut, "smoke")[0]["bts_strip_half_angle_deg"] == 12.0
+    assert "bts_strip_half_angle_deg" not in runner.calibration_inputs(study, "b", femcut, "smoke")[0]
+    assert "bts_strip_half_angle_deg" not in runner.calibration_inputs(wide, "b", demcut, "smoke")[0]
+    assert (runner._calibration_key(wide, "b", "fem", "smoke", 0, femcut)
+            != runner._calibration_key(study, "b", "fem", "smoke", 0, femcut))
+
+
 def test_energy_shares_are_fractions_of_the_picks_work():
     from compare.runner import energy_shares
     fem = energy_shares({"energy": {"work_pick": 2.0, "damping": 0.5, "friction": 0.2, "kinetic": 0.1}})
