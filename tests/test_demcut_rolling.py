@@ -60,6 +60,8 @@ def test_rolling_moment_is_the_elastic_plastic_spring():
     # on 0, which rolls +y relative to 1: -k_r x the relative rotation, then the cap
     np.testing.assert_allclose(moments, -np.minimum(kr * step_angle * n, cap), rtol=1e-9)
     assert np.abs(t0[[0, 2]]).max() == 0.0
+    # the stored energy holds the rolling spring's, at the cap, beside the normal spring's
+    assert sim.strain_energy() == pytest.approx(0.5 * kn * OVERLAP ** 2 + 0.5 * cap ** 2 / kr, rel=1e-9)
 
 
 def test_rolling_dissipation_is_what_the_spring_gives_up_at_the_cap():
