@@ -91,13 +91,13 @@ def calibration_inputs(study, layer, solver, fidelity):
     """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
     lay = study.layer(layer)
     targets = lab_targets(lay)
-    if solver.__name__ == "demcut" and study.setups.get("model", {}).get("dem_bonds", "brittle") == "brittle":
+    if solver.__name__ == "demcut" and _model(study).get("dem_bonds", "brittle") == "brittle":
         targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond
     micro = micro_properties_si(lay)
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
         start = solver.material_from_micro_properties(micro, targets)
-    if solver.__name__ == "demcut" and study.setups.get("model", {}).get("dem_bond_friction", "start") == "fitted":
+    if solver.__name__ == "demcut" and _model(study).get("dem_bond_friction", "start") == "fitted":
         targets["fit_friction_angle"] = True  # the bonds' friction angle fitted to the layer's, with a triaxial
     contacts = _dem_contacts(study) if solver.__name__ == "demcut" else {}
     if contacts:
@@ -117,21 +117,26 @@ def calibration_inputs(study, layer, solver, fidelity):
     return targets, study.test_setup("linear_cut", fidelity), start
 
 
+def _model(study):
+    """The study's [model] switches (setups.toml; empty when it has none)."""
+    return study.setups.get("model", {})
+
+
 def _dem_contacts(study):
     """{demcut Material field: value} of the grain contacts the study's [model] sets (none: the start's)."""
-    model = study.setups.get("model", {})
+    model = _model(study)
     names = {"dem_rolling_resistance": "rolling_resistance", "dem_grain_friction": "friction"}
     return {field: float(model[key]) for key, field in names.items() if model.get(key) is not None}
 
 
 def _fem_strip(study):
     """femcut's Brazilian strip half-angle in deg from the study's [model], or None (femcut's own)."""
-    value = study.setups.get("model", {}).get("fem_brazilian_strip_deg")
+    value = _model(study).get("fem_brazilian_strip_deg")
     return None if value is None else float(value)
 
 
 def _crushed_keeps_pressure(study):
-    return study.setups.get("model", {}).get("fem_crushed_rock", "erodes") == "keeps_pressure"
+    return _model(study).get("fem_crushed_rock", "erodes") == "keeps_pressure"
 
 
 def _calibration_key(study, layer, method, fidelity, seed, solver):
@@ -448,7 +453,7 @@ def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, c
     key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
                      mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
                                                                                      seed, solver)[1],
-                     solver_code=code_fingerprint(solver), model=study.setups.get("model", {}))
+                     solver_code=code_fingerprint(solver), model=_model(study))
     return solver, pick, setup, cfg, mechs, key
 
 
@@ -608,15 +613,14 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     key = input_hash(method=method, layer=layer, test=test, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
                      resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver),
                      calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1],
-                     model=study.setups.get("model", {}))
+                     model=_model(study))
     finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "lab.json",
                                                    key, False, overwrite, log)
     if finished is not None:
         return finished
     printer = progress_for(f"{method} {test} {layer} {fidelity}", lab=True)
-    extra = {}
-    if method == "fem" and _fem_strip(study) is not None:  # the strip the layer was calibrated with
-        extra["bts_strip_half_angle_deg"] = _fem_strip(study)
+    strip = _fem_strip(study) if method == "fem" else None
+    extra = {} if strip is None else {"bts_strip_half_angle_deg": strip}  # the strip the layer was calibrated with
     res = solver.virtual_test(material, test, confining_stress=sigma3_mpa * units.MPA, mechanisms=mechs,
                               resolution=resolution, fidelity=fidelity, seed=seed, progress=printer, **extra)
     printer.done()
