@@ -62,7 +62,7 @@ def phase_times(sim, repeats):
         return [a[k] for k in STATE]
 
     def loop(a):
-        ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, *a, buf, elo, nlo, nhi)
+        ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, sim.eprop, sim.prm, *a, buf, elo, nlo, nhi)
 
     def mark(a):
         alive = a[4]
@@ -70,7 +70,7 @@ def phase_times(sim, repeats):
 
     def joint_pass(a):
         if sim.jlist.size:
-            ex.joint_elements(sim.jlist, jblk, sim.jn, sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, *a, buf)
+            ex.joint_elements(sim.jlist, jblk, sim.jn, sim.u, d.kconn, d.kgrad, d.vol, sim.eprop, sim.prm, *a, buf)
 
     def jointed(a):
         mark(a)

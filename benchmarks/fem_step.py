@@ -125,7 +125,7 @@ def elastic_force_time(sim):
     t, c = time.perf_counter(), time.process_time()
     with numba.parallel_chunksize(1):
         for _ in range(STEPS):
-            ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, sim.kt, sim.kc, sim.dmt, sim.dmc,
+            ex.element_forces(sim.u, d.kconn, d.kgrad, d.vol, sim.eprop, sim.prm, sim.kt, sim.kc, sim.dmt, sim.dmc,
                               sim.alive, sim.cause, sim.crack, buf, elo, nlo, nhi)
     return time.perf_counter() - t, time.process_time() - c
 
@@ -152,7 +152,7 @@ def pieces(sim):
             b = min(b, (time.perf_counter() - t) / n)
         return b
 
-    out["element_loop"] = best(lambda: ex.element_forces(u, d.kconn, d.kgrad, d.vol, d.band, sim.prm, kt, kc, dmt,
+    out["element_loop"] = best(lambda: ex.element_forces(u, d.kconn, d.kgrad, d.vol, sim.eprop, sim.prm, kt, kc, dmt,
                                                          dmc, alive, cause, crack, buf, elo, nlo, nhi))
     out["buffer_clear"] = best(lambda: [buf[b, nlo[b]:nhi[b]].fill(0.0) for b in range(buf.shape[0])])
     out["contact"] = best(lambda: apply_contact(sim.cand, sim.x_ref, u, v, sim.mass, node_live, sim.kpen, sim.pk,

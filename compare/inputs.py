@@ -232,6 +232,12 @@ MODEL_FIELDS = {
                                "damage (default), or keeps its pressure and cohesionless frictional shear and stays "
                                "(Material.crushed_keeps_pressure) in its calibration, runs and virtual lab tests",
                                to="compare.run_material"),
+    "fem_strength_cov": Number(0.0, 1.0, required=False, meaning="femcut's seeded strength heterogeneity: the "
+                               "coefficient of variation of the strength of 1 mm3 of rock (Material.strength_cov). "
+                               "Each element's tensile strength and cohesion get a Weibull factor of mean 1 drawn "
+                               "from the run's seed, with the spread an element of its volume averages to; absent "
+                               "or 0: uniform rock. Set in the calibration's start, so the layer is calibrated "
+                               "with it", to="compare.calibration_inputs"),
     "fem_fragments": Choice(FRAGMENTS, required=False, meaning="what holds femcut's rock together in its fragment "
                             "search: elements that share a node (default) or only elements that share a face, so "
                             "that a piece held to the block by nodes and edges alone is a chip "

@@ -108,12 +108,13 @@ def calibration_inputs(study, layer, solver, fidelity):
     strip = _fem_strip(study) if solver.__name__ == "femcut" else None
     if strip is not None:
         targets["bts_strip_half_angle_deg"] = strip
-    if solver.__name__ == "femcut" and _crushed_keeps_pressure(study):
-        # the law changes the strengths it is fitted to (layer b at coarse, fitted with crushed rock eroding:
-        # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with it on), so the calibration runs with it
+    fem_law = _fem_material(study) if solver.__name__ == "femcut" else {}
+    if fem_law:
+        # these laws change the strengths they are fitted to (layer b at coarse, fitted with crushed rock eroding:
+        # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with crushed rock keeping its pressure), so the calibration
+        # runs with them
         start = solver.Material.from_lab(**{k: targets[k] for k in ("density", "young", "poisson", "bts", "cohesion",
-                                                                    "friction_angle_deg")},
-                                         crushed_keeps_pressure=True)
+                                                                    "friction_angle_deg")}, **fem_law)
     return targets, study.test_setup("linear_cut", fidelity), start
 
 
@@ -135,8 +136,14 @@ def _fem_strip(study):
     return None if value is None else float(value)
 
 
-def _crushed_keeps_pressure(study):
-    return _model(study).get("fem_crushed_rock", "erodes") == "keeps_pressure"
+def _fem_material(study):
+    """{femcut Material field: value} of the laws the study's [model] switches on (none: the default law)."""
+    model, out = _model(study), {}
+    if model.get("fem_crushed_rock", "erodes") == "keeps_pressure":
+        out["crushed_keeps_pressure"] = True
+    if model.get("fem_strength_cov"):
+        out["strength_cov"] = float(model["fem_strength_cov"])
+    return out
 
 
 def _calibration_key(study, layer, method, fidelity, seed, solver):
@@ -437,10 +444,10 @@ def _start(study, layer, method, fidelity, seed, out_dir, result_name, key, resu
 
 
 def run_material(study, method, material):
-    """The material a run uses: the calibrated one, with the study's femcut crushed-rock law (the calibration was
-    made with it too: see calibration_inputs)."""
-    if method == "fem" and _crushed_keeps_pressure(study):
-        material = dataclasses.replace(material, crushed_keeps_pressure=True)
+    """The material a run uses: the calibrated one, with the study's femcut laws (the calibration was made with
+    them too: see calibration_inputs)."""
+    if method == "fem" and _fem_material(study):
+        material = dataclasses.replace(material, **_fem_material(study))
     return material
 
 

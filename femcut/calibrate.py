@@ -60,7 +60,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     vt, max_iter = virtual_test_setup(fidelity, bts_strip_half_angle_deg)
     trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
                                           cohesion=cohesion, friction_angle_deg=friction_angle_deg, vt=vt,
-                                          max_iter=max_iter, start=start, tolerance=tolerance,
+                                          max_iter=max_iter, start=start, tolerance=tolerance, seed=seed,
                                           fracture_energy=fracture_energy))
     mat = start or Material.from_lab(density=density, young=young, poisson=poisson, bts=bts, cohesion=cohesion,
                                      friction_angle_deg=friction_angle_deg)
@@ -73,7 +73,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     for it in range(max_iter):
         u, b = trials.recorded(it, mat) or (None, None)
         if u is None:
-            u, b = ucs_test(mat, vt), brazilian_test(mat, vt)
+            u, b = ucs_test(mat, vt, seed=seed), brazilian_test(mat, vt, seed=seed)
             trials.add(it, mat, {"strength": u.strength, "young": u.young, "steps": u.steps},
                        {"strength": b.strength, "steps": b.steps})
         got = {"ucs": u.strength, "bts": b.strength, "young": u.young}

@@ -237,7 +237,7 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, mechanisms
     # a tip zone keeps the time step of the mesh without it (selective mass scaling)
     keep_step = None if setup.tip_resolution is None else min_altitude(plain)
     sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping,
-                     min_altitude=keep_step)
+                     min_altitude=keep_step, seed=setup.seed)
     x = disc.points
     sz = (setup.model_region or setup.specimen_size)[2]
     base = np.nonzero(x[:, 2] < -sz + 1e-9)[0]
@@ -276,7 +276,8 @@ def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, mechanisms=()
     material0, pick0 = material, pick
     mech, material, pick, flat = _mechanisms(material, pick, mechanisms)
     disc = discretise(linear_cut_mesh(setup, pick))
-    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping)
+    sim = Simulation(disc, material, elastic=elastic, mass_scaling=setup.mass_scaling, damping=setup.damping,
+                     seed=setup.seed)
     x = disc.points
     lz = setup.block_size[2]
     base = np.nonzero(x[:, 2] < -lz + 1e-9)[0]

@@ -126,9 +126,10 @@ def crushed_stress(s00, s11, s22, s01, s02, s12, wt, dc, a, have_eig, l1, l2, l3
 
 
 @njit(inline="always", cache=True)
-def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
+def update_stress(e, eps, prm, eprop, kt, kc, dt, dc, crack):
     """Damage update of element e for strain eps (6 comps, tensor shear), returns nominal stress (6).
 
+    eprop (Ne, 2): each element's crack band h and strength factor (heterogeneity.py; 1 for uniform rock).
     Mutates kt, kc, dt, dc, crack at index e. Returns (stress tuple, eroded flag, cause):
     cause 1 tensile damage, 2 shear damage, 3 strain limit / inversion (set by the caller).
     """
@@ -157,12 +158,12 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
     if need_t or need_c:
         l1, l2, l3 = sym_eigvals(s00, s11, s22, s01, s02, s12)
         have_eig = True
-        h = band[e]
+        h = eprop[e, 0]
         if need_t:
             eq = max(l1, 0.0) / young
             if eq > kt[e]:
                 kt[e] = eq
-                ft = prm[P_FT]
+                ft = prm[P_FT] * eprop[e, 1]
                 e0 = ft / young
                 dt[e] = max(dt[e], softening(eq, e0, band_failure_strain(prm[P_GF], ft, h, e0)))
         if need_c:
@@ -172,7 +173,7 @@ def update_stress(e, eps, prm, band, kt, kc, dt, dc, crack):
             eq = (a * i1 + math.sqrt(j2)) / (1.0 / SQRT3 - a) / young
             if eq > kc[e]:
                 kc[e] = eq
-                fc = prm[P_FC]
+                fc = prm[P_FC] * eprop[e, 1]
                 e0 = fc / young
                 dc[e] = max(dc[e], softening(eq, e0, band_failure_strain(prm[P_GC], fc, h, e0)))
     cd = prm[P_CRACK_D]

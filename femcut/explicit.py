@@ -13,7 +13,8 @@ a * b + c into one FMA (a round-off change, more accurate if anything; no reasso
 assumptions). Without it numba emits no FMA at all and the element loop is about 1.4x slower.
 
 Mechanisms (femcut/mechanisms/) enter `advance` through two packed arguments, and cost nothing without them:
-- `elem` = (band, jlist, jblk, jn): the crack band, the joint elements, the thread block of each, and the
+- `elem` = (eprop, jlist, jblk, jn): each element's crack band and strength factor (Ne, 2; the factor is 1
+  without heterogeneity, femcut/heterogeneity.py), the joint elements, the thread block of each, and the
   per-element joint normals (Ne, 4; zero rows off the joints). The element loop skips the joint elements
   (marked for the step), and `joint_elements` steps them with the joint law applied to their stress (joint
   elements only, in parallel by element block; mechanisms/joints.py). Each is computed once per step.
@@ -165,7 +166,7 @@ def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, d
 
 
 @njit(inline="always", cache=True, fastmath=FM)
-def element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack):
+def element_stress(e, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause, crack):
     """Strain, damage and erosion test of live element e, damage on (with damage off `element_forces` calls
     `elastic_element` instead).
 
@@ -186,7 +187,7 @@ def element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, 
     if slow:
         eps = (h00, h11, h22, 0.5 * (h01 + h10), 0.5 * (h02 + h20), 0.5 * (h12 + h21))
         cr0 = crack[e]
-        st, why = update_stress(e, eps, prm, band, kt, kc, dmt, dmc, crack)
+        st, why = update_stress(e, eps, prm, eprop, kt, kc, dmt, dmc, crack)
         cr1 = crack[e]
         nt = (cr1 & 1) - (cr0 & 1)
         ns = ((cr1 & 2) - (cr0 & 2)) // 2
@@ -212,10 +213,10 @@ def element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, 
 
 
 @njit(inline="always", cache=True, fastmath=FM)
-def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
+def one_element(e, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause, crack, res):
     """`element_stress`, and the element's nodal forces added into res as -f unless it eroded.
     Returns (new tensile cracks, new shear cracks, eroded 0/1, volume newly cut)."""
-    nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt,
+    nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt,
                                                                   dmc, alive, cause, crack)
     if er == 0:
         add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
@@ -223,7 +224,7 @@ def one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
-def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf, elo, nlo, nhi):
+def element_forces(u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause, crack, buf, elo, nlo, nhi):
     """Minus the nodal forces of the live elements, summed per node into buf (T, Nn, 3).
 
     Thread block b runs elements elo[b]:elo[b+1] and adds into its own copy buf[b] of the nodal array
@@ -256,7 +257,7 @@ def element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cau
             continue
         for e in range(elo[b], elo[b + 1]):
             if alive[e] == 1:
-                nt, ns, er, dv = one_element(e, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause,
+                nt, ns, er, dv = one_element(e, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause,
                                              crack, res)
                 new_t += nt
                 new_s += ns
@@ -272,7 +273,7 @@ JOINT_PASS = 2  # `alive` of a live joint element during a step: the element loo
 
 
 @njit(parallel=True, cache=True, fastmath=FM)
-def joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive, cause, crack, buf):
+def joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause, crack, buf):
     """The joint elements' step: `element_stress`, the joint law on that stress (mechanisms/joints.py), and the
     nodal forces of the capped stress into the force buffer of the element's thread block.
 
@@ -301,7 +302,7 @@ def joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt, kc, dmt
             if alive[e] != JOINT_PASS:
                 continue
             alive[e] = 1
-            nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, band, prm, kt, kc,
+            nt, ns, er, dv, s00, s11, s22, s01, s02, s12 = element_stress(e, u, kconn, kgrad, vol, eprop, prm, kt, kc,
                                                                           dmt, dmc, alive, cause, crack)
             vol_erode += dv
             if er:
@@ -384,7 +385,7 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
             bc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, bfirst, bend, res,
             samples, acc):
     """Run n_steps steps; returns the number of sample rows written."""
-    band, jlist, jblk, jn = elem
+    eprop, jlist, jblk, jn = elem
     presc, vpresc, fidx, fval = bc
     cout = np.zeros(4)
     cforce = np.zeros((max(1, cand.shape[0]), 3))
@@ -400,10 +401,10 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
             for j in range(jlist.shape[0]):
                 if alive[jlist[j]] == 1:
                     alive[jlist[j]] = JOINT_PASS
-        nt, ns, ner, ver, e_min, e_max = element_forces(u, kconn, kgrad, vol, band, prm, kt, kc, dmt, dmc, alive,
+        nt, ns, ner, ver, e_min, e_max = element_forces(u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive,
                                                         cause, crack, buf, elo, nlo, nhi)
         if joints:
-            jt, js, jer, jver, je_min, je_max = joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, band, prm, kt,
+            jt, js, jer, jver, je_min, je_max = joint_elements(jlist, jblk, jn, u, kconn, kgrad, vol, eprop, prm, kt,
                                                                kc, dmt, dmc, alive, cause, crack, buf)
             nt += jt
             ns += js

@@ -15,6 +15,7 @@ KIC_PER_TENSILE_STRENGTH = 0.145  # m^0.5
 # Compressive (crushing) fracture energy as a multiple of the tensile one. Concrete data put G_c at
 # 50-250 G_f (Nakamura & Higai 2001; Vonk 1992); we take the low end of that range for brittle rock.
 DEFAULT_GC_OVER_GF = 50.0
+MAX_STRENGTH_COV = 1.0
 
 
 def fracture_energy_estimate(tensile_strength: float, young: float, poisson: float) -> float:
@@ -54,6 +55,14 @@ class Material:
     # reaches d_crit and is then gone; and a crushed element stays until it reaches the strain limit or
     # inverts: the core keeps pressing on the rock around it.
     crushed_keeps_pressure: bool = False
+    # Seeded strength heterogeneity (heterogeneity.py): the coefficient of variation of the strength of 1 mm3
+    # of rock; each element's tensile strength and cohesion get a Weibull factor of mean 1 drawn from the run's
+    # seed. 0: uniform rock (the default).
+    strength_cov: float = 0.0
+
+    def __post_init__(self):
+        if not 0.0 <= self.strength_cov <= MAX_STRENGTH_COV:
+            raise ValueError(f"Material.strength_cov = {self.strength_cov!r} must be in [0, {MAX_STRENGTH_COV}]")
 
     @classmethod
     def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,

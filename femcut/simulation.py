@@ -15,6 +15,7 @@ from . import explicit as ex
 from .contact import N_PICK, candidate_nodes, penalty_energy, pick_vector
 from .discretise import Discretisation
 from .fragments import fragment_labels
+from .heterogeneity import strength_factors
 from .material import P_J_COH, P_J_TAN, Material
 from .mechanisms.joints import JOINT_OPEN
 
@@ -24,8 +25,11 @@ STATE_ARRAYS = ("u", "v", "kt", "kc", "dmt", "dmc", "alive", "cause", "crack", "
 
 class Simulation:
     def __init__(self, disc: Discretisation, material: Material, *, elastic=False, mass_scaling=1.0,
-                 damping=0.0, dt_safety=0.7, min_altitude=None):
-        """min_altitude: selective mass scaling. An element of smaller altitude a gets its density times
+                 damping=0.0, dt_safety=0.7, min_altitude=None, seed=0):
+        """seed: the draw of the elements' strength factors when the material is heterogeneous
+        (Material.strength_cov, heterogeneity.py).
+
+        min_altitude: selective mass scaling. An element of smaller altitude a gets its density times
         (min_altitude / a)^2, so that its own stable step is that of an element of altitude min_altitude (a
         refined zone under the tip keeps the time step of the mesh around it). The mass added is the refined
         elements' own mass times that factor, small where the elements are small."""
@@ -46,8 +50,12 @@ class Simulation:
         self.prm = material.kernel_params(elastic)
         self.u = np.zeros((nn, 3))
         self.v = np.zeros((nn, 3))
-        self.kt = np.full(ne, material.tensile_strength / material.young)
-        self.kc = np.full(ne, material.compressive_strength / material.young)
+        # each element's crack band and strength factor, read together by the damage update
+        self.strength = strength_factors(0.0 if elastic else material.strength_cov, disc.vol, seed)
+        self.eprop = np.ascontiguousarray(np.column_stack((disc.band, self.strength)))
+        # damage onsets: an element's history starts at its own strength (exact for a factor of 1)
+        self.kt = np.full(ne, material.tensile_strength / material.young) * self.strength
+        self.kc = np.full(ne, material.compressive_strength / material.young) * self.strength
         self.dmt = np.zeros(ne)
         self.dmc = np.zeros(ne)
         self.alive = np.ones(ne, np.int8)
@@ -138,7 +146,7 @@ class Simulation:
         # (set here, not in the kernels: numba cannot cache a function that calls set_parallel_chunksize)
         with numba.parallel_chunksize(1):
             rows = ex.advance(n_steps, sample_every, dt, self.ramp_time, self.x_ref, self.u, self.v, self.mass,
-                              self.inv_mass, d.kconn, d.kgrad, d.vol, (d.band, self.jlist, jblk, self.jn), self.prm,
+                              self.inv_mass, d.kconn, d.kgrad, d.vol, (self.eprop, self.jlist, jblk, self.jn), self.prm,
                               self.kt, self.kc, self.dmt, self.dmc, self.alive, self.cause, self.crack,
                               self.node_live, (self.presc, self.vpresc, self.fidx, self.fval), self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
                               self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc)
@@ -251,8 +259,9 @@ class Simulation:
         h = np.einsum("kai,kaj->kij", self.u[d.conn[e]], d.grad[e])      # grad u
         n = self.jn[e, :3]
         e_nn = np.einsum("ki,kij,kj->k", n, h, n)
-        e0 = m.tensile_strength / m.young
-        e_f = np.maximum(m.fracture_energy / (m.tensile_strength * d.band[e]) + 0.5 * e0, 1.05 * e0)
+        ft = m.tensile_strength * self.strength[e]
+        e0 = ft / m.young
+        e_f = np.maximum(m.fracture_energy / (ft * d.band[e]) + 0.5 * e0, 1.05 * e0)
         out[e[e_nn >= e_f]] = True
         return out
 

@@ -90,16 +90,16 @@ def _set_joints(sim, joints, elastic):
 
 
 def ucs_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elastic=False,
-             max_strain=None, confining_stress=0.0, joints=None) -> TestResult:
+             max_strain=None, confining_stress=0.0, joints=None, seed=0) -> TestResult:
     """Uniaxial compression; with `confining_stress` (Pa, compression positive) the triaxial test: the
     pressure on the curved surface and the top platen is ramped up and held first (the top free in z),
     then the top is driven down. `stress` is then sigma1 = the platen's deviator + sigma3, `strength` its
     largest value, `young` the secant of the deviator between 20 and 50 % of its peak, and `strain` counts
     from the start of the axial loading. `joints` (mechanisms.Joints) puts joint elements in the cylinder
-    (axis z, base centre at the origin)."""
+    (axis z, base centre at the origin). `seed` draws a heterogeneous material's element strengths."""
     mesh = extruded_disc(vt.diameter / 2, vt.ucs_height, vt.ucs_element)
     d = discretise(mesh)
-    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
+    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety, seed=seed)
     n_joint = _set_joints(sim, joints, elastic)
     x = d.points
     top = np.nonzero(x[:, 2] > vt.ucs_height - 1e-9)[0]
@@ -142,13 +142,14 @@ def _secant_modulus(strain, stress, peak):
 
 
 def brazilian_test(material: Material, vt: VirtualTestSetup = VirtualTestSetup(), elastic=False,
-                   joints=None) -> TestResult:
-    """Brazilian disc: axis z (thickness from z = 0), loaded along y, centre at the origin."""
+                   joints=None, seed=0) -> TestResult:
+    """Brazilian disc: axis z (thickness from z = 0), loaded along y, centre at the origin. `seed` as for
+    `ucs_test`."""
     r = vt.diameter / 2
     n_layers = max(3, round(vt.bts_thickness / (3 * vt.bts_element)))
     mesh = extruded_disc(r, vt.bts_thickness, vt.bts_element, n_layers=n_layers)
     d = discretise(mesh)
-    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety)
+    sim = Simulation(d, material, elastic=elastic, damping=vt.damping, dt_safety=vt.dt_safety, seed=seed)
     n_joint = _set_joints(sim, joints, elastic)
     x = d.points
     rad = np.hypot(x[:, 0], x[:, 1])
@@ -194,9 +195,10 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     """A virtual lab test of `material` at the fidelity's specimen mesh (calibrate.FIDELITY_TESTS), the
     Brazilian disc loaded over `bts_strip_half_angle_deg` if given (calibrate.virtual_test_setup).
 
-    `resolution` is the cutting-zone resolution and `seed` the run's seed, both recorded only: the specimens
-    carry their own mesh (as in `calibrate`) and have no random draw; a Joints draws its offset from its
-    own `seed` field (which compare fills from the run's seed) unless its `offset` fixes it."""
+    `resolution` is the cutting-zone resolution, recorded only: the specimens carry their own mesh (as in
+    `calibrate`). `seed` draws the element strengths of a heterogeneous material (Material.strength_cov); a
+    Joints draws its offset from its own `seed` field (which compare fills from the run's seed) unless its
+    `offset` fixes it."""
     from .calibrate import FIDELITY_TESTS, virtual_test_setup     # calibrate imports this module
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r}: one of {', '.join(KINDS)}")
@@ -213,9 +215,9 @@ def virtual_test(material: Material, kind: str, *, confining_stress=0.0, mechani
     vt, _ = virtual_test_setup(fidelity, bts_strip_half_angle_deg)
     ignored = [type(mech[k]).__name__ for k in ("confinement", "wear") if k in mech]
     if kind == "bts":
-        r = brazilian_test(mat, vt, joints=joints)
+        r = brazilian_test(mat, vt, joints=joints, seed=seed)
     else:
-        r = ucs_test(mat, vt, confining_stress=s3, joints=joints)
+        r = ucs_test(mat, vt, confining_stress=s3, joints=joints, seed=seed)
     if progress:
         progress(r.steps, r.steps, float(r.strain[-1]) if len(r.strain) else 0.0, r.strength, 0.0)
     info = {"kind": kind, "fidelity": fidelity, "resolution_m": float(resolution), "steps": r.steps,

@@ -167,6 +167,35 @@ def test_fem_crushed_rock_reaches_femcuts_runs_and_their_key(study):
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
 
 
+def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
+    """[model] fem_strength_cov sets femcut's heterogeneity in the calibration's start and in the runs (not
+    demcut's), apart in the calibration key; a value out of range is refused naming the field and the range."""
+    import dataclasses
+    import femcut
+    from compare.case import load_study
+
+    def with_cov(value):
+        model = {**study.setups.get("model", {}), "fem_strength_cov": value}
+        return dataclasses.replace(study, setups={**study.setups, "model": model})
+
+    model = with_cov(0.3)
+    rock = femcut.Material.from_lab(density=2750.0, young=3.1e9, poisson=0.22, bts=4.13e6, cohesion=4.7e6,
+                                    friction_angle_deg=42.5)
+    assert runner.run_material(model, "fem", rock).strength_cov == 0.3
+    assert runner.run_material(study, "fem", rock).strength_cov == 0.0
+    assert runner.run_material(model, "dem", rock) is rock
+    _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
+    assert start is not None and start.strength_cov == 0.3
+    assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
+        runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
+    folder = tmp_path / "study"
+    shutil.copytree(STUDY, folder)
+    path = folder / "setups.toml"
+    path.write_text(path.read_text().replace("[model]\n", "[model]\nfem_strength_cov = 1.5\n"))
+    with pytest.raises(RockcutError, match=r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]"):
+        load_study(folder)
+
+
 def test_fem_fragments_reach_femcuts_setups_and_not_demcuts(study):
     """[model] fem_fragments = "faces" sets femcut's fragment search in both tests' set-ups (demcut's have no
     such field), changes the run's key, and a value outside the declared choices is refused by name."""

@@ -10,8 +10,8 @@ LAYER_B = dict(density=2750.0, young=3.10e9, poisson=0.22, bts=4.13e6, cohesion=
 
 
 @njit
-def _update(eps, prm, band, kt, kc, dt, dc, crack):
-    return update_stress(0, eps, prm, band, kt, kc, dt, dc, crack)
+def _update(eps, prm, eprop, kt, kc, dt, dc, crack):
+    return update_stress(0, eps, prm, eprop, kt, kc, dt, dc, crack)
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def test_stress_split_matches_spectral_decomposition(rock):
         e = 0.5 * (e + e.T)
         eps = (e[0, 0], e[1, 1], e[2, 2], e[0, 1], e[0, 2], e[1, 2])
         # histories far above the state: the damage stays at the values set here
-        s, _ = _update(eps, prm, np.array([1e-3]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
+        s, _ = _update(eps, prm, np.array([[1e-3, 1.0]]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
                        np.array([0.7]), np.zeros(1, np.int8))
         sig = lam * np.trace(e) * np.eye(3) + 2 * mu * e
         w, v = np.linalg.eigh(sig)
@@ -57,7 +57,7 @@ def test_crushed_rock_keeps_pressure_and_frictional_shear(rock):
         e = rng.normal(size=(3, 3)) * 1e-3 + rng.normal() * 1e-3 * np.eye(3)
         e = 0.5 * (e + e.T)
         eps = (e[0, 0], e[1, 1], e[2, 2], e[0, 1], e[0, 2], e[1, 2])
-        s, cause = _update(eps, prm, np.array([1e-3]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
+        s, cause = _update(eps, prm, np.array([[1e-3, 1.0]]), np.array([1.0]), np.array([1.0]), np.array([0.3]),
                            np.array([dc]), np.zeros(1, np.int8))
         assert cause == 0                    # d_c past d_crit does not erode: the element still carries
         sig = lam * np.trace(e) * np.eye(3) + 2 * mu * e
@@ -73,24 +73,27 @@ def test_crushed_rock_keeps_pressure_and_frictional_shear(rock):
         assert np.abs(got - ref).max() <= 1e-9 * np.abs(sig).max()
 
 
-@pytest.mark.parametrize("band", [0.5e-3, 2e-3, 8e-3])
-def test_crack_band_dissipates_fracture_energy(rock, band):
+@pytest.mark.parametrize("band, factor", [(0.5e-3, 1.0), (2e-3, 1.0), (8e-3, 1.0), (2e-3, 0.6)])
+def test_crack_band_dissipates_fracture_energy(rock, band, factor):
     """Uniaxial tension of one element to full damage: the area under stress-strain times the band
-    length is G_f whatever the element size (the point of the crack band). 1 % (trapezoidal rule over
-    20000 strain increments and the tail beyond the last increment)."""
+    length is G_f whatever the element size (the point of the crack band), and whatever the element's strength
+    factor (heterogeneity: a weak element peaks at factor x f_t and still dissipates G_f). 1 % (trapezoidal rule
+    over 20000 strain increments and the tail beyond the last increment)."""
     prm = rock.kernel_params()
-    kt, kc = np.array([rock.tensile_strength / rock.young]), np.array([rock.compressive_strength / rock.young])
+    kt = np.array([factor * rock.tensile_strength / rock.young])
+    kc = np.array([factor * rock.compressive_strength / rock.young])
     dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
     nu = rock.poisson
-    strains = np.linspace(0, 40 * rock.fracture_energy / (rock.tensile_strength * band), 20001)
+    strains = np.linspace(0, 40 * rock.fracture_energy / (factor * rock.tensile_strength * band), 20001)
     stress = []
     for e in strains:
-        s, _ = _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([band]), kt, kc, dt, dc, crack)
+        s, _ = _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([[band, factor]]), kt, kc, dt, dc,
+                       crack)
         stress.append(s[0])
     g = np.trapezoid(stress, strains) * band
     assert abs(g / rock.fracture_energy - 1) < 0.01, g
     # the strain grid steps over the peak: about 8 % of e0 per increment at the finest band
-    assert max(stress) == pytest.approx(rock.tensile_strength, rel=5e-3)
+    assert max(stress) == pytest.approx(factor * rock.tensile_strength, rel=5e-3)
 
 
 def test_uniaxial_compression_onset_is_mohr_coulomb_ucs(rock):
@@ -103,5 +106,5 @@ def test_uniaxial_compression_onset_is_mohr_coulomb_ucs(rock):
     nu, e0 = rock.poisson, ucs_mc / rock.young
     for f in (0.99, 1.01):
         e = -f * e0
-        _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([1e-3]), kt, kc, dt, dc, crack)
+        _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
         assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
