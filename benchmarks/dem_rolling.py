@@ -4,7 +4,7 @@ compare, then its virtual triaxial (0, 5, 10 MPa) gives the friction angle and t
 indentation gives F-max against Table 4.
 
     NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/dem_rolling.py VARIANTS [layers, default b] [seeds, default 0]
-                                                                   [--no-indentation]
+                                                                   [--no-indentation] [--no-triaxial]
 
 A variant is FRICTION:ROLLING[:fitted], e.g. 0.2:0 (Table 5's contact, the default model), 0.5:0.1 or 0.5:0.3;
 with ":fitted" the bonds' friction angle is fitted to the layer's (setups.toml [model] dem_bond_friction).
@@ -64,6 +64,7 @@ def triaxial(material, resolution):
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     indent = "--no-indentation" not in sys.argv
+    with_triaxial = "--no-triaxial" not in sys.argv
     variants = [variant(v) for v in args[0].split(",")]
     study0 = load_study(HERE.parent / "cases" / "chuanyandong")
     layers = args[1].split(",") if len(args) > 1 else ["b"]
@@ -81,8 +82,9 @@ def main():
                    "calibration": {k: cal[k] for k in ("ucs_mpa", "bts_mpa", "e_gpa", "rel_error")},
                    "calibration_s": time.perf_counter() - t0,
                    "lab": {"phi_deg": lay["friction_angle_deg"], "cohesion_mpa": lay["cohesion_mpa"]}}
-            row["triaxial"] = triaxial(material, resolution)
-            tx = row["triaxial"]
+            if with_triaxial:
+                row["triaxial"] = triaxial(material, resolution)
+            tx = row.get("triaxial", {"runs": [], "phi_deg": float("nan"), "cohesion_mpa": float("nan")})
             peaks = ", ".join(f"{r['peak_mpa']:.2f}" for r in tx["runs"])
             post = ", ".join(f"{r['post_peak_mpa']:.2f}" for r in tx["runs"])
             print(f"{layer} friction {friction} rolling {rolling} bonds' phi {material.bond_friction_angle_deg:.1f}: calibration "
