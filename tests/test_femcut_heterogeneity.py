@@ -51,8 +51,9 @@ def test_material_refuses_a_spread_out_of_range():
 def test_a_heterogeneous_disc_is_weaker_and_its_seed_is_its_specimen():
     """The factors reach the damage law: a Brazilian disc of spread rock splits from its weakest elements along
     the loaded diameter, below the uniform disc's strength (mean-1 factors: a weaker element starts the crack,
-    a stronger one does not stop it); one seed is one specimen, another seed another. At coarse (2.5 mm tets,
-    each spreading 0.62 x the parameter), 0.8 gave 3.49-3.62 MPa (seeds 0-2) against the uniform 3.80 on 20 Dec 2026."""
+    a stronger one does not stop it); one seed is one specimen, another seed another. At coarse (tets of about
+    8.7 mm3, each spreading 0.34 x the parameter), 0.8 gave 3.49-3.62 MPa (seeds 0-2) against the uniform 3.80 on
+    20 Dec 2026."""
     from femcut.calibrate import virtual_test_setup
     vt, _ = virtual_test_setup("coarse", None)
     uniform = brazilian_test(femcut.Material.from_lab(**LAYER_B), vt).strength
