@@ -17,11 +17,11 @@ def _stand_ins(solver_name, calls, stop_at=None):
             raise KeyboardInterrupt
 
     if solver_name == "femcut":
-        def ucs(mat, vt):
+        def ucs(mat, vt, seed=0):
             count("ucs")
             return SimpleNamespace(strength=4.0 * mat.cohesion ** 0.6 * 1e6 ** 0.4, young=0.9 * mat.young, steps=10)
 
-        def bts(mat, vt):
+        def bts(mat, vt, seed=0):
             count("bts")
             return SimpleNamespace(strength=0.8 * mat.tensile_strength ** 0.6 * 1e6 ** 0.4, steps=10)
     else:
