@@ -446,9 +446,8 @@ def _start(study, layer, method, fidelity, seed, out_dir, result_name, key, resu
 def run_material(study, method, material):
     """The material a run uses: the calibrated one, with the study's femcut laws (the calibration was made with
     them too: see calibration_inputs)."""
-    if method == "fem" and _fem_material(study):
-        material = dataclasses.replace(material, **_fem_material(study))
-    return material
+    law = _fem_material(study) if method == "fem" else {}
+    return dataclasses.replace(material, **law) if law else material
 
 
 def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, conditions, mechanisms):
