@@ -46,9 +46,10 @@ def test_a_failed_job_is_named_and_the_others_finish(fake, client, monkeypatch):
     assert stats["failed"] == 1
 
 
-def test_unreachable_scheduler_is_one_line():
+def test_unreachable_scheduler_is_one_line(monkeypatch):
     from compare.errors import RockcutError
-    with pytest.raises(RockcutError, match=r"--scheduler tcp://127.0.0.1:9: cannot connect within 10 s"):
+    monkeypatch.setattr(batch, "CONNECT_TIMEOUT_S", 1)     # the message and the exit, not the 10 s wait
+    with pytest.raises(RockcutError, match=r"--scheduler tcp://127.0.0.1:9: cannot connect within 1 s"):
         batch.connect("tcp://127.0.0.1:9")
 
 

@@ -83,12 +83,14 @@ def test_a_property_that_disagrees_with_layers_toml_is_one_line(fake, tmp_path, 
     assert code == 1 and err.count("\n") == 1 and "must equal layers.toml's b.ucs_mpa" in err
 
 
-def test_an_unreachable_scheduler_is_one_line(fake, tmp_path, capsys):
+def test_an_unreachable_scheduler_is_one_line(fake, tmp_path, capsys, monkeypatch):
+    from compare import batch
+    monkeypatch.setattr(batch, "CONNECT_TIMEOUT_S", 1)     # the message and the exit, not the 10 s wait
     code = main(["diagnose", str(STUDY), str(STUDY / "indentation.csv"), "--method", "dem", "--out",
                  str(tmp_path / "d"), "--scheduler", "tcp://127.0.0.1:9", "--repeats", "1"])
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1
-    assert err.startswith("rockcut: error: --scheduler tcp://127.0.0.1:9: cannot connect within 10 s")
+    assert err.startswith("rockcut: error: --scheduler tcp://127.0.0.1:9: cannot connect within 1 s")
 
 
 def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch, warm_kernels):

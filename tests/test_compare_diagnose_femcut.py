@@ -3,10 +3,13 @@ fidelity: 24 rows of layer b, 12 % lognormal noise, the two never-seen distracto
 that varies with no effect (tests/test_compare_diagnose.py `make_dataset`). The truth and the diagnosis use
 separate run caches (the diagnosis re-runs everything it predicts) and share the calibration.
 
-Moisture is tests/test_compare_diagnose_cli.py (the whole command). These run in CI too: 7-56 femcut smoke
-runs each, about 6 min for the five on 2 idle cores.
+Moisture is tests/test_compare_diagnose_cli.py (the whole command). Confinement, wear, rate and the null
+run in CI too: 7-56 femcut smoke runs each, about 3 min for the four on 2 idle cores. Joints is `slow`: a
+jointed femcut run costs twice a plain one and its truth is made at six seeds, 290 s of a 19 min CI; the
+stand-in's joint diagnosis (tests/test_compare_diagnose.py) stays in CI.
 
     NUMBA_NUM_THREADS=1 .venv/bin/python -m pytest -s tests/test_compare_diagnose_femcut.py
+    NUMBA_NUM_THREADS=1 .venv/bin/python -m pytest -s -m slow tests/test_compare_diagnose_femcut.py -k joints
 """
 import shutil
 
@@ -45,7 +48,8 @@ def cluster_client(tmp_path_factory, warm_kernels):
     cluster.close()
 
 
-@pytest.mark.parametrize("mechanism", list(HIDDEN))
+@pytest.mark.parametrize("mechanism", [pytest.param(m, marks=pytest.mark.slow) if m == "joints" else m
+                                       for m in HIDDEN])
 def test_femcut_data_with_a_hidden_mechanism(mechanism, tmp_path, monkeypatch, cluster_client):
     theta = HIDDEN[mechanism]
     if mechanism in LEVELS:
