@@ -7,7 +7,7 @@ result folder with its VTK snapshots), after the layer's calibration, which is m
 and is timed on its own. The wall time of the run is split into the solver's stepping (`RunResult.wall_s`)
 and everything else (building the packing or the mesh, writing the results). Run it alone on an idle
 machine; numba uses every core unless NUMBA_NUM_THREADS says otherwise. Writes
-benchmarks/results/run_cost_<fidelity>_<tests>.json.
+benchmarks/results/run_cost_<fidelity>_<tests>_<layer>.json.
 
     .venv/bin/python benchmarks/run_cost.py [methods, default dem,fem] [tests, default indentation]
                                             [fidelity, default coarse] [layer, default b]
@@ -64,7 +64,7 @@ def main():
                   f"calibration {calibration_s:.1f} s{' (cached)' if calibration_s < 5 else ''}; "
                   f"F-max {row['fmax_kn']:.3f} kN{verdict}", flush=True)
     (HERE / "results").mkdir(exist_ok=True)
-    path = HERE / "results" / f"run_cost_{fidelity}_{'_'.join(tests)}.json"
+    path = HERE / "results" / f"run_cost_{fidelity}_{'_'.join(tests)}_{layer}.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {path}")
 
