@@ -39,6 +39,7 @@ def main():
     study = load_study(STUDY)
     out = {"fidelity": fidelity, "layer": layer, "threads": numba.get_num_threads(), "runs": []}
     for method in methods:
+        cached = runner.cached_calibration(study, layer, method, fidelity, 0) is not None
         t0 = time.perf_counter()
         runner.calibration(study, layer, method, fidelity, 0, log=lambda *a: None)
         calibration_s = time.perf_counter() - t0
@@ -49,7 +50,8 @@ def main():
                                           log=lambda *a: None)
                 total = time.perf_counter() - t0
             target = TARGET_S.get((method, test, fidelity))
-            row = {"method": method, "test": test, "calibration_s": calibration_s, "run_s": total,
+            row = {"method": method, "test": test, "calibration_s": calibration_s, "calibration_cached": cached,
+                   "run_s": total,
                    "stepping_s": summary["wall_s"], "other_s": total - summary["wall_s"],
                    "steps": summary["steps"], "bodies": summary["n_bodies"],
                    "us_per_body_step": summary["wall_s"] / max(summary["steps"] * summary["n_bodies"], 1) * 1e6,
@@ -61,7 +63,7 @@ def main():
             print(f"{method} {test} {fidelity} layer {layer}: {total:.1f} s "
                   f"(stepping {row['stepping_s']:.1f} s, {row['steps']} steps x {row['bodies']} bodies = "
                   f"{row['us_per_body_step'] * 1e3:.1f} ns per body-step; other {row['other_s']:.1f} s); "
-                  f"calibration {calibration_s:.1f} s{' (cached)' if calibration_s < 5 else ''}; "
+                  f"calibration {calibration_s:.1f} s{' (cached)' if cached else ''}; "
                   f"F-max {row['fmax_kn']:.3f} kN{verdict}", flush=True)
     (HERE / "results").mkdir(exist_ok=True)
     path = HERE / "results" / f"run_cost_{fidelity}_{'_'.join(tests)}_{layer}.json"
