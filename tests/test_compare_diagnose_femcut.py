@@ -4,7 +4,7 @@ that varies with no effect (tests/test_compare_diagnose.py `make_dataset`). The 
 separate run caches (the diagnosis re-runs everything it predicts) and share the calibration.
 
 Moisture is tests/test_compare_diagnose_cli.py (the whole command). Confinement, wear, rate and the null
-run in CI too: 7-56 femcut smoke runs each, about 3 min for the four on 2 idle cores. Joints is `slow`: a
+run in CI too: 7-15 femcut smoke runs each, about 3 min for the four on 2 idle cores. Joints is `slow`: a
 jointed femcut run costs twice a plain one and its truth is made at six seeds, 290 s of a 19 min CI; the
 stand-in's joint diagnosis (tests/test_compare_diagnose.py) stays in CI.
 
