@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+from .runner import wave_speed
+
 # seconds per mm of pick travel, layer b at coarse (E 3.10 GPa, 2.75 g/cm3, 1 mm): demcut's linear cut took
 # 421 s for 20 mm and its indentation 79 s for 0.89 mm; femcut's 48 s for 20 mm and 77 s for 4.8 mm
 SECONDS_PER_MM = {("dem", "linear_cut"): 21.0, ("dem", "indentation"): 89.0,
@@ -28,11 +30,10 @@ REFERENCE = {"wave_speed_m_s": math.sqrt(3.10e9 / 2750.0), "resolution_mm": 1.0,
 
 def run_cost(job, study):
     """The expected seconds of `job` (a compare.batch.Job) on one core."""
-    lay = study.layer(job.layer)
-    wave_speed = math.sqrt(lay.e_gpa * 1e9 / (lay.density_g_cm3 * 1e3))
     test = job.test if job.test in ("indentation", "linear_cut") else "linear_cut"
     cfg = study.test_setup(test, job.fidelity)
-    scale = wave_speed / REFERENCE["wave_speed_m_s"] * (REFERENCE["resolution_mm"] / cfg["resolution_mm"]) ** 4
+    scale = (wave_speed(study.layer(job.layer)) / REFERENCE["wave_speed_m_s"]
+             * (REFERENCE["resolution_mm"] / cfg["resolution_mm"]) ** 4)
     if job.kind == "calibrate":
         return CALIBRATION_S.get(job.method, 60.0) * scale
     if job.kind == "lab":

@@ -331,6 +331,11 @@ def refusals(study, method, solver, test, fidelity):
                                f"model it: the pick moves along the top face's normal (allowed: 0)")
 
 
+def wave_speed(layer):
+    """The layer's bar-wave speed sqrt(E / rho) in m/s, from its Table 3 modulus and density."""
+    return math.sqrt(layer.e_gpa * units.GPA / (layer.density_g_cm3 * units.G_CM3))
+
+
 def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=None):
     """The solver's Pick and set-up for `test`, built from the declarations in compare/inputs.py."""
     method = method or solver.__name__
