@@ -8,8 +8,10 @@ from the one cache), kept in runs/fem_indent_velocity/ so that a second call reu
         [fidelity, default coarse]
 
 A speed is in m/s, or a multiple of the layer's bar-wave speed c = sqrt(E / rho) (Table 3) with a trailing "c"
-(e.g. 4.7e-4c). "V:ALPHA" runs at V with femcut's local damping ALPHA instead of the set-up's (0.05), and
-"V:ALPHA:MU" also with the pick-rock friction MU instead of setups.toml's (0.2): such a run calls femcut
+(e.g. 4.7e-4c). "V:ALPHA" runs at V with femcut's local damping ALPHA instead of the set-up's (0.05),
+"V:ALPHA:MU" also with the pick-rock friction MU instead of setups.toml's (0.2), and "V:ALPHA:MU:S" also with
+the density times S (IndentationSetup.mass_scaling: c / sqrt(S), so with a rate-free law the run at V is the
+one at V sqrt(S) with real density, if the speed acts through inertia alone): such a run calls femcut
 directly with compare's set-up and calibration, and is not kept.
 
 Prints one line a run, then per layer (the runs at the set-up's damping that chipped): the range of F-max, and
@@ -19,6 +21,7 @@ benchmarks/results/fem_indent_velocity_<fidelity>_<layers>.json.
 """
 import dataclasses
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -42,13 +45,14 @@ def _through_compare(study, layer, fidelity, v):
     return s, hist["displacement_mm"], hist["fc_kn"]
 
 
-def _direct(study, layer, fidelity, v, damping, friction):
+def _direct(study, layer, fidelity, v, damping, friction, mass_scaling):
     _, material = calibration(study, layer, "fem", fidelity, log=lambda *a: None)
     pick, setup, cfg = build_inputs(study, femcut, "indentation", fidelity, v, method="fem")
     if friction is not None:
         pick = dataclasses.replace(pick, friction=friction)
     t0 = time.perf_counter()
-    res = femcut.run_indentation(material, pick, dataclasses.replace(setup, damping=damping))
+    res = femcut.run_indentation(material, pick, dataclasses.replace(setup, damping=damping,
+                                                                     mass_scaling=mass_scaling))
     s = summarize_indentation(res, cfg["drop_fraction"], cfg["min_chip_volume_mm3"] * units.MM3)
     s.update(steps=res.steps, wall_s=time.perf_counter() - t0, info=res.info,
              cracks_tensile=int(res.cracks_tensile[-1]), cracks_shear=int(res.cracks_shear[-1]))
@@ -65,18 +69,21 @@ def main():
     for layer in layers:
         c = wave_speed(study.layer(layer))
         for item in items:
-            text, alpha, mu = (item.split(":") + [None, None])[:3]
+            text, alpha, mu, scale = (item.split(":") + [None, None, None])[:4]
             v = float(text[:-1]) * c if text.endswith("c") else float(text)
             damping = float(alpha) if alpha is not None else None
             friction = float(mu) if mu is not None else None
+            mass_scaling = float(scale) if scale is not None else 1.0
             if damping is None:
                 s, depth, force = _through_compare(study, layer, fidelity, v)
             else:
-                s, depth, force = _direct(study, layer, fidelity, v, damping, friction)
+                s, depth, force = _direct(study, layer, fidelity, v, damping, friction, mass_scaling)
             energy = s["info"]["energy"]
-            row = {"layer": layer, "velocity_m_s": v, "v_over_c": v / c,
+            v_over_c = v * math.sqrt(mass_scaling) / c      # c of the scaled density
+            row = {"layer": layer, "velocity_m_s": v, "v_over_c": v_over_c,
                    "damping": default_damping if damping is None else damping,
                    "friction": study.setups["pick"]["friction"] if friction is None else friction,
+                   "mass_scaling": mass_scaling,
                    "fmax_kn": s["fmax_kn"], "depth_at_fmax_mm": s["depth_at_fmax_mm"], "chipped": s["chipped"],
                    "chip_volume_cm3": s.get("chip_volume_cm3"), "steps": s["steps"], "stepping_s": s["wall_s"],
                    "cracks_tensile": s["cracks_tensile"], "cracks_shear": s["cracks_shear"],
@@ -85,15 +92,15 @@ def main():
             near = (depth >= row["depth_at_fmax_mm"] - 0.5) & (depth <= row["depth_at_fmax_mm"])
             row["force_slope_kn_mm"] = float(np.polyfit(depth[near], force[near], 1)[0])
             rows.append(row)
-            print(f"{layer} v {v:.3g} m/s (v/c {v / c:.2e}), damping {row['damping']:g}, friction "
-                  f"{row['friction']:g}: F-max "
+            print(f"{layer} v {v:.3g} m/s (v/c {v_over_c:.2e}), damping {row['damping']:g}, friction "
+                  f"{row['friction']:g}, mass scaling {mass_scaling:g}: F-max "
                   f"{row['fmax_kn']:.3f} kN at {row['depth_at_fmax_mm']:.2f} mm, chip "
                   f"{'yes' if row['chipped'] else 'no'} ({row['chip_volume_cm3'] or 0:.2f} cm3), {row['steps']} "
                   f"steps, {row['stepping_s']:.0f} s", flush=True)
     summary = {}
     for layer in layers:
         runs = sorted((r for r in rows if r["layer"] == layer and r["chipped"] and r["damping"] == default_damping
-                       and r["friction"] == study.setups["pick"]["friction"]),
+                       and r["friction"] == study.setups["pick"]["friction"] and r["mass_scaling"] == 1.0),
                       key=lambda r: r["velocity_m_s"])
         if len(runs) < 2:
             continue
