@@ -14,10 +14,9 @@ the density times S (IndentationSetup.mass_scaling: c / sqrt(S), so with a rate-
 one at V sqrt(S) with real density, if the speed acts through inertia alone): such a run calls femcut
 directly with compare's set-up and calibration, and is not kept.
 
-Prints one line a run, then per layer (the runs at the set-up's damping that chipped): the range of F-max, and
-a straight line through F-max against v, whose slope over the force-depth slope before the slowest run's peak
-is the time by which the chip's force drop lags behind a quasi-static one. Writes
-benchmarks/results/fem_indent_velocity_<fidelity>_<layers>.json.
+Prints one line a run, then per layer (the runs at the set-up's damping, friction and density that chipped):
+the range of F-max, whether it rises with v, and a straight line through F-max against v (its value at v = 0
+is an extrapolation, not a run). Writes benchmarks/results/fem_indent_velocity_<fidelity>_<layers>.json.
 """
 import dataclasses
 import json
@@ -39,10 +38,8 @@ HERE = Path(__file__).resolve().parent
 
 def _through_compare(study, layer, fidelity, v):
     out = Path("runs/fem_indent_velocity") / f"{layer}_{fidelity}_v{v:.4g}"
-    s = run_test(study, layer, "fem", "indentation", fidelity, out, velocity=v,
-                 resume=(out / "checkpoint.npz").is_file(), log=lambda *a: None)
-    hist = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
-    return s, hist["displacement_mm"], hist["fc_kn"]
+    return run_test(study, layer, "fem", "indentation", fidelity, out, velocity=v,
+                    resume=(out / "checkpoint.npz").is_file(), log=lambda *a: None)
 
 
 def _direct(study, layer, fidelity, v, damping, friction, mass_scaling):
@@ -56,7 +53,7 @@ def _direct(study, layer, fidelity, v, damping, friction, mass_scaling):
     s = summarize_indentation(res, cfg["drop_fraction"], cfg["min_chip_volume_mm3"] * units.MM3)
     s.update(steps=res.steps, wall_s=time.perf_counter() - t0, info=res.info,
              cracks_tensile=int(res.cracks_tensile[-1]), cracks_shear=int(res.cracks_shear[-1]))
-    return s, np.asarray(res.displacement) / units.MM, np.asarray(res.force_cutting) / 1e3
+    return s
 
 
 def main():
@@ -75,9 +72,9 @@ def main():
             friction = float(mu) if mu is not None else None
             mass_scaling = float(scale) if scale is not None else 1.0
             if damping is None:
-                s, depth, force = _through_compare(study, layer, fidelity, v)
+                s = _through_compare(study, layer, fidelity, v)
             else:
-                s, depth, force = _direct(study, layer, fidelity, v, damping, friction, mass_scaling)
+                s = _direct(study, layer, fidelity, v, damping, friction, mass_scaling)
             energy = s["info"]["energy"]
             v_over_c = v * math.sqrt(mass_scaling) / c      # c of the scaled density
             row = {"layer": layer, "velocity_m_s": v, "v_over_c": v_over_c,
@@ -89,8 +86,6 @@ def main():
                    "cracks_tensile": s["cracks_tensile"], "cracks_shear": s["cracks_shear"],
                    "kinetic_over_work": energy["kinetic"] / max(energy["work_pick"], 1e-30),
                    "damping_over_work": energy["damping"] / max(energy["work_pick"], 1e-30)}
-            near = (depth >= row["depth_at_fmax_mm"] - 0.5) & (depth <= row["depth_at_fmax_mm"])
-            row["force_slope_kn_mm"] = float(np.polyfit(depth[near], force[near], 1)[0])
             rows.append(row)
             print(f"{layer} v {v:.3g} m/s (v/c {v_over_c:.2e}), damping {row['damping']:g}, friction "
                   f"{row['friction']:g}, mass scaling {mass_scaling:g}: F-max "
@@ -107,15 +102,12 @@ def main():
         v = np.array([r["velocity_m_s"] for r in runs])
         f = np.array([r["fmax_kn"] for r in runs])
         slope, f0 = np.polyfit(v, f, 1)
-        lag_s = slope / runs[0]["force_slope_kn_mm"] * 1e-3
-        summary[layer] = {"fmax_at_rest_kn": f0, "kn_per_m_s": slope, "lag_ms": lag_s * 1e3,
+        summary[layer] = {"fmax_at_rest_kn": f0, "kn_per_m_s": slope,
                           "residual_kn": float(np.abs(f - (f0 + slope * v)).max()),
                           "monotonic": bool(np.all(np.diff(f) > 0)), "spread": float(f.max() / f.min() - 1)}
         print(f"{layer}: F-max {f.min():.3f}-{f.max():.3f} kN over {v.min():g}-{v.max():g} m/s ("
               f"{'rising' if summary[layer]['monotonic'] else 'not monotonic'}); straight line {f0:.3f} kN + "
-              f"{slope:.3f} kN per m/s, largest residual {summary[layer]['residual_kn']:.3f} kN; as a lag of the "
-              f"force drop {lag_s * 1e3:.2f} ms (force slope before the slowest peak "
-              f"{runs[0]['force_slope_kn_mm']:.2f} kN/mm)")
+              f"{slope:.3f} kN per m/s, largest residual {summary[layer]['residual_kn']:.3f} kN")
     res = HERE / "results" / f"fem_indent_velocity_{fidelity}_{'_'.join(layers)}.json"
     res.parent.mkdir(exist_ok=True)
     res.write_text(json.dumps({"fidelity": fidelity, "runs": rows, "fit": summary}, indent=1))
