@@ -247,6 +247,7 @@ def run_indentation(material, pick: Pick, setup: IndentationSetup, *, mechanisms
     sim.anchor = base
     sim.min_chip_volume = setup.min_chip_volume
     sim.fragments_through = setup.fragments_through
+    sim.set_debris(setup.debris_friction)
     # lowest pick point (the tip, or the worn flat) on the top face (z = 0)
     centre = (setup.edge_distance, 0.0, wear_.lowest_depth(pick.tip_angle_deg, pick.tip_radius, flat))
     sim.set_pick(pick, centre, (0, 0, 1), (0, 0, -setup.velocity), setup.penalty_scale, flat)
@@ -287,6 +288,7 @@ def run_linear_cut(material, pick: Pick, setup: LinearCutSetup, *, mechanisms=()
     sim.anchor = base
     sim.min_chip_volume = setup.min_chip_volume
     sim.fragments_through = setup.fragments_through
+    sim.set_debris(setup.debris_friction)
     r_top = cone_radius_at(pick, setup.depth_of_cut, flat)
     low = wear_.lowest_depth(pick.tip_angle_deg, pick.tip_radius, flat)
     centre = (-r_top - setup.start_clearance, 0.0, -setup.depth_of_cut + low)

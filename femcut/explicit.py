@@ -20,7 +20,10 @@ Mechanisms (femcut/mechanisms/) enter `advance` through two packed arguments, an
   elements only, in parallel by element block; mechanisms/joints.py). Each is computed once per step.
 - `bc` = (presc, vpresc, fidx, fval): the prescribed dofs and velocities, and the nodes with a constant
   external force and that force (confinement), added into the force buffers before the integration.
-Neither adds a branch to the element or integration loops: with FMA contraction a changed control flow in
+A third, `debris` = (pairs, rest overlaps, tangential displacements, radius, friction), keeps eroded rock
+as free masses (femcut/debris.py; friction < 0: off, the default): a node whose last element erodes is
+marked DEBRIS, and the pairs' contact forces go into the pick contact's force array.
+None adds a branch to the element or integration loops: with FMA contraction a changed control flow in
 those loops changes which products fuse, i.e. the bits of every run without mechanisms (a changed fast-path
 test moved a coarse indentation's F-max of b by 2.7 %, 2.178 -> 2.120 kN: round-off, amplified by fracture).
 
@@ -36,6 +39,7 @@ from numba import njit, prange
 
 from .contact import apply_contact
 from .damage import strain_limit_exceeded, update_stress
+from .debris import DEBRIS, debris_contact
 from .material import P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_J_COH, P_J_TAN, P_LAMBDA, P_MU, P_STRAIN_LIMIT
 from .mechanisms.joints import joint_cap
 
@@ -383,10 +387,12 @@ def integrate(u, v, buf, nlo, nhi, bfirst, bend, cforce, cslot, res, inv_mass, n
 def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, kconn, kgrad, vol, elem, prm,
             kt, kc, dmt, dmc, alive, cause, crack, node_live,
             bc, group, damping, pk, pick_v, cand, cslot, kpen, buf, elo, nlo, nhi, bfirst, bend, res,
-            samples, acc):
+            samples, acc, debris):
     """Run n_steps steps; returns the number of sample rows written."""
     eprop, jlist, jblk, jn = elem
     presc, vpresc, fidx, fval = bc
+    pairs, rest, shear, radius, debris_mu = debris
+    keep_debris = debris_mu >= 0.0
     cout = np.zeros(4)
     cforce = np.zeros((max(1, cand.shape[0]), 3))
     n_rows = 0
@@ -428,12 +434,18 @@ def advance(n_steps, sample_every, dt, ramp_time, x_ref, u, v, mass, inv_mass, k
                 if alive[e] == -1:
                     alive[e] = 0
                     for a in range(4):
-                        node_live[kconn[e, a]] -= 1
+                        n = kconn[e, a]
+                        node_live[n] -= 1
+                        if keep_debris and node_live[n] == 0:
+                            node_live[n] = DEBRIS
         for i in range(3):
             pk[9 + i] = pick_v[i] * ramp
         if cand.shape[0] > 0:
             apply_contact(cand, x_ref, u, v, mass, node_live, kpen, pk, dt, cforce, cout)
             acc[ACC_D_FRIC] += cout[3]
+            if pairs.shape[0] > 0:
+                acc[ACC_D_FRIC] += debris_contact(pairs, rest, shear, radius, debris_mu, x_ref, u, v, mass,
+                                                  node_live, dt, cslot, cforce)
             acc[ACC_W_PICK] -= (cout[0] * pk[9] + cout[1] * pk[10] + cout[2] * pk[11]) * dt
             for i in range(3):
                 sum_f[i] += cout[i]

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from .debris import check_friction
+
 FRAGMENTS_THROUGH = ("nodes", "faces")  # femcut.fragments.THROUGH
 
 
@@ -10,6 +12,7 @@ def _check_fragments_through(setup):
     if setup.fragments_through not in FRAGMENTS_THROUGH:
         raise ValueError(f"{type(setup).__name__}.fragments_through = {setup.fragments_through!r} must be one of "
                          f"{', '.join(FRAGMENTS_THROUGH)}")
+    check_friction(type(setup).__name__, setup.debris_friction)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,6 +48,9 @@ class IndentationSetup:
     penalty_scale: float = 0.8       # contact stiffness per node = scale * m_node / dt^2
     snapshots: int = 4
     fragments_through: str = "nodes"  # what joins two elements of one piece: a shared node or a shared face (fragments.py)
+    # Eroded rock: None deletes it (the default); a friction coefficient keeps it as free masses in contact
+    # with the pick, the rock and each other, with that grain friction (debris.py)
+    debris_friction: float | None = None
 
     def __post_init__(self):
         _check_fragments_through(self)
@@ -69,6 +75,7 @@ class LinearCutSetup:
     snapshots: int = 4
     min_chip_volume: float = 10e-9   # as for the indentation: pieces below this are debris, not chips
     fragments_through: str = "nodes"  # as for the indentation
+    debris_friction: float | None = None  # as for the indentation
 
     def __post_init__(self):
         _check_fragments_through(self)

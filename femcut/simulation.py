@@ -11,6 +11,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from . import debris as debris_
 from . import explicit as ex
 from .contact import N_PICK, candidate_nodes, penalty_energy, pick_vector
 from .discretise import Discretisation
@@ -87,6 +88,11 @@ class Simulation:
         self.chip_volume = 0.0         # the part of fragment_volume in pieces of at least min_chip_volume
         self.min_chip_volume = 0.0     # smaller detached pieces are debris (crushed grains), not chips
         self.fragments_through = "nodes"  # what joins two elements of one piece (fragments.py)
+        self.debris_friction = -1.0       # eroded rock: deleted (< 0), or kept as debris (debris.py)
+        self.radius = np.zeros(0)
+        self.pairs = np.zeros((0, 2), np.int64)
+        self.rest = np.zeros(0)             # each pair's rest overlap and tangential displacement
+        self.shear = np.zeros((0, 3))       # (debris.debris_contact)
         self.steps = 0
 
     # --- set-up ------------------------------------------------------------------------------------
@@ -117,6 +123,14 @@ class Simulation:
         # penetration is of the order of the local deformation: the contact must spread over several nodes.
         self.kpen = penalty_scale * self.mass / self.stable_dt() ** 2
 
+    def set_debris(self, friction):
+        """Keep eroded rock as free masses with this grain friction coefficient (None: deleted; debris.py)."""
+        if friction is None:
+            self.debris_friction = -1.0
+            return
+        self.debris_friction = float(friction)
+        self.radius = debris_.node_radius(self.x_ref, self.disc.conn)
+
     # --- stepping ----------------------------------------------------------------------------------
     @property
     def wave_speed(self) -> float:
@@ -136,6 +150,9 @@ class Simulation:
             reach = np.linalg.norm(self.pick_v) * dt * n_steps + 2.0 * self.disc.band.min() + 1e-4
             self.cslot[self.cand] = -1
             self.cand = candidate_nodes(self.x_ref, self.u, self.node_live, self.pk, reach)
+            self.pairs, self.rest, self.shear = self._debris_pairs(dt, n_steps)
+            if self.pairs.size:  # the pairs' forces go through the contact force array: their nodes are candidates
+                self.cand = np.union1d(self.cand, self.pairs.ravel()).astype(np.int64)
             self.cslot[self.cand] = np.arange(self.cand.size, dtype=np.int32)
         samples = np.zeros((n_steps // sample_every + 1, ex.N_S))
         d = self.disc
@@ -149,10 +166,24 @@ class Simulation:
                               self.inv_mass, d.kconn, d.kgrad, d.vol, (self.eprop, self.jlist, jblk, self.jn), self.prm,
                               self.kt, self.kc, self.dmt, self.dmc, self.alive, self.cause, self.crack,
                               self.node_live, (self.presc, self.vpresc, self.fidx, self.fval), self.group, self.damping, self.pk, self.pick_v, self.cand, self.cslot,
-                              self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc)
+                              self.kpen, buf, elo, nlo, nhi, bfirst, bend, self.res, samples, self.acc,
+                              (self.pairs, self.rest, self.shear, self.radius, self.debris_friction))
         self.steps += n_steps
         self.dt = dt
         return samples[:rows]
+
+    def _debris_pairs(self, dt, n_steps):
+        """The debris pairs for the next chunk: within a margin of touching that covers what the fastest
+        debris node can close in the chunk, at least a fifth of the smallest radius, at most the largest
+        radius (a faster node is in flight, and misses the contacts it would reach)."""
+        if self.debris_friction < 0.0 or not np.any(self.node_live >= debris_.DEBRIS):
+            return debris_.no_pairs()
+        on = self.node_live >= debris_.DEBRIS
+        r = self.radius[self.node_live > 0]
+        closing = 2.0 * float(np.sqrt((self.v[on] ** 2).sum(axis=1)).max()) * dt * n_steps
+        margin = min(max(closing, 0.2 * r.min()), r.max())
+        return debris_.pairs(self.x_ref + self.u, self.node_live, self.radius, margin,
+                             (self.pairs, self.rest, self.shear))
 
     # Elements are split into N_BLOCKS blocks, whatever the thread count, handed out dynamically (chunk
     # size 1):
@@ -220,6 +251,7 @@ class Simulation:
                                through=self.fragments_through)
         new = frag >= 0
         if new.any():
+            debris = self.node_live >= debris_.DEBRIS
             base = self.fragment_id.max() + 1
             self.fragment_id[new] = frag[new] + base
             self.alive[new] = 0
@@ -231,6 +263,7 @@ class Simulation:
             self.chip_volume += float(piece_volumes[piece_volumes >= self.min_chip_volume].sum())
             self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),
                                             minlength=self.disc.n_nodes)
+            self.node_live[debris] = debris_.DEBRIS
         return self.fragment_volume
 
     def piece_volumes(self) -> np.ndarray:
@@ -276,6 +309,8 @@ class Simulation:
         stored = float(ex.stored_energy(self.u, d.conn, d.grad, d.vol, self.prm, self.dmt, self.dmc, self.alive))
         pen = float(penalty_energy(self.cand, self.x_ref, self.u, self.node_live, self.kpen, self.pk)) \
             if self.pick_on and self.cand.size else 0.0
+        if self.pairs.size:
+            pen += debris_.spring_energy(self.pairs, self.rest, self.shear, self.radius, self.x_ref + self.u, self.mass, self.dt)
         return {"work_pick": float(self.acc[ex.ACC_W_PICK]), "work_supports": float(self.acc[ex.ACC_W_BC]),
                 "kinetic": ke, "stored": stored, "penalty": pen, "damping": float(self.acc[ex.ACC_D_DAMP]),
                 "friction": float(self.acc[ex.ACC_D_FRIC])}
@@ -292,6 +327,8 @@ class Simulation:
         out["fragment_volume"] = np.array(self.fragment_volume)
         out["chip_volume"] = np.array(self.chip_volume)
         out["steps"] = np.array(self.steps)
+        if self.debris_friction >= 0.0:
+            out["debris_pairs"], out["debris_rest"], out["debris_shear"] = self.pairs, self.rest, self.shear
         out["numbering"] = self._numbering()
         return out
 
@@ -304,3 +341,7 @@ class Simulation:
         self.fragment_volume = float(st["fragment_volume"])
         self.chip_volume = float(st["chip_volume"])
         self.steps = int(st["steps"])
+        if self.debris_friction >= 0.0 and "debris_pairs" in st:
+            self.pairs = np.array(st["debris_pairs"], np.int64).reshape(-1, 2)
+            self.rest = np.array(st["debris_rest"], float)
+            self.shear = np.array(st["debris_shear"], float).reshape(-1, 3)
