@@ -242,6 +242,11 @@ MODEL_FIELDS = {
                             "search: elements that share a node (default) or only elements that share a face, so "
                             "that a piece held to the block by nodes and edges alone is a chip "
                             "(IndentationSetup / LinearCutSetup.fragments_through)", to="compare.build_inputs"),
+    "fem_debris_friction": Number(0.0, 2.0, required=False, meaning="femcut's eroded rock in the indentation and "
+                                  "the linear cut: absent, it is deleted (default); a number keeps it as free "
+                                  "masses in contact with the pick, the rock and each other, with this grain "
+                                  "friction coefficient (IndentationSetup / LinearCutSetup.debris_friction)",
+                                  to="compare.build_inputs"),
 }
 SETUP_SECTIONS = {"pick": PICK_FIELDS, "indentation": INDENTATION_FIELDS, "linear_cut": LINEAR_CUT_FIELDS,
                   "roadheader": ROADHEADER_FIELDS, "model": MODEL_FIELDS}

@@ -349,6 +349,9 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=No
     fragments = _model(study).get("fem_fragments")
     if method == "fem" and fragments is not None:
         kwargs["fragments_through"] = fragments
+    debris = _model(study).get("fem_debris_friction")
+    if method == "fem" and debris is not None:
+        kwargs["debris_friction"] = float(debris)
     setup = cls(**kwargs, seed=seed)
     return pick, setup, cfg
 

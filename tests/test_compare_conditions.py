@@ -213,6 +213,30 @@ def test_fem_fragments_reach_femcuts_setups_and_not_demcuts(study):
                                                                                         "indentation", "smoke")
 
 
+def test_fem_debris_friction_reaches_femcuts_setups_and_not_demcuts(study, tmp_path):
+    """[model] fem_debris_friction keeps femcut's eroded rock as debris in both tests' set-ups (absent: deleted),
+    changes the run's key, and a value out of range is refused by name before any work."""
+    import dataclasses
+    import demcut
+    import femcut
+    from compare.case import load_study
+    model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                          "fem_debris_friction": 0.5}})
+    for test in ("indentation", "linear_cut"):
+        assert runner.build_inputs(model, femcut, test, "smoke", method="fem")[1].debris_friction == 0.5
+        assert runner.build_inputs(study, femcut, test, "smoke", method="fem")[1].debris_friction is None
+        dem_setup = runner.build_inputs(model, demcut, test, "smoke", method="dem")[1]
+        assert "debris_friction" not in {f.name for f in dataclasses.fields(dem_setup)}
+    assert runner.run_key(model, "b", "fem", "indentation", "smoke") != runner.run_key(study, "b", "fem",
+                                                                                        "indentation", "smoke")
+    folder = tmp_path / "study"
+    shutil.copytree(STUDY, folder)
+    path = folder / "setups.toml"
+    path.write_text(path.read_text().replace("[model]\n", "[model]\nfem_debris_friction = 2.5\n"))
+    with pytest.raises(RockcutError, match=r"field 'model.fem_debris_friction' = 2.5: out of range.*\[0, 2\]"):
+        load_study(folder)
+
+
 def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
     """Changing fidelity.smoke.resolution_mm used to reuse the calibration made at the old resolution."""
     import dataclasses
