@@ -24,11 +24,11 @@ def test_material_round_trips_through_json():
 
 
 def test_smoke_calibration_reaches_layer_b_within_10_percent():
-    """Smoke fidelity must fit UCS, BTS and E of layer b within 10 % (the coarse target) in under a minute."""
+    """Smoke fidelity must fit UCS, BTS and E of layer b within 10 % (the coarse target). Its cost is a
+    benchmark's business (benchmarks/run_cost.py), not a test's: a wall-time bound fails on a busy machine."""
     cal = femcut.calibrate(**LAB_B, resolution=2e-3, fidelity="smoke")
     for key, target in (("ucs", LAB_B["ucs"]), ("bts", LAB_B["bts"]), ("young", LAB_B["young"])):
         assert abs(cal.achieved[key] / target - 1) < 0.10, (key, cal.achieved)
-    assert cal.wall_s < 60
     assert Material(**dataclasses.asdict(cal.material)) == cal.material
 
 
