@@ -31,6 +31,7 @@ from .stats import describe
 
 TESTS = ("indentation", "linear_cut")
 VELOCITIES = (0.25, 0.5, 1.0, 2.0, 4.0)       # the velocity study's speeds, m/s (found in the cache, not run here)
+INDENTATION_VELOCITIES = (0.125, 0.25, 0.5, 1.0, 2.0)  # the same for the indentation
 DEM_SNAPSHOTS = 4                              # demcut's default vtk_snapshots (its snapshot names carry the number only)
 
 
@@ -83,24 +84,46 @@ def report_jobs(study, layers, methods, fidelity, seeds):
             for layer in layers for m in methods for t in TESTS for s in seeds]
 
 
-def _velocity_runs(study, layer, methods, fidelity):
-    """{method: [(v, fmean kN, V cm3, cached result)]} of linear cuts at the study's speeds found in the cache."""
+def _velocity_runs(study, layer, methods, fidelity, test="linear_cut"):
+    """{method: [(v, a, b, cached result)]} of the runs of `test` at the study's speeds found in the cache: a, b
+    are the mean cutting force (kN) and cut volume (cm3) of a linear cut, the F-max (kN) and its depth (mm) of an
+    indentation."""
     out = {}
-    default_v = study.test_setup("linear_cut", fidelity)["velocity_m_s"]
+    default_v = study.test_setup(test, fidelity)["velocity_m_s"]
+    keys = ("fmean_kn", "volume_cm3") if test == "linear_cut" else ("fmax_kn", "depth_at_fmax_mm")
     for m in methods:
         pts = []
-        for v in (None, *VELOCITIES):            # None: the report's own run, at the set-up's speed
-            job = Job.make("run", study.folder, layer, m, "linear_cut", fidelity, velocity=v)
+        for v in (None, *(VELOCITIES if test == "linear_cut" else INDENTATION_VELOCITIES)):  # None: the set-up's
+            job = Job.make("run", study.folder, layer, m, test, fidelity, velocity=v)
             try:
                 r = cached(job_key(job, study))
             except RockcutError:
                 r = None
             speed = default_v if v is None else v
             if r is not None and all(p[0] != speed for p in pts):
-                pts.append((speed, r.get("fmean_kn"), r.get("volume_cm3"), r))
+                pts.append((speed, r.get(keys[0]), r.get(keys[1]), r))
         if len(pts) >= 2:                          # the set-up's speed alone is no study
             out[m] = pts
     return out
+
+
+def speed_warning(points, setup_speed):
+    """The indentation's warning about the simulated pick speed: what the cached runs at other speeds say
+    (points [(v m/s, F-max kN, depth mm)]), or, with none, that the answer comes from one speed."""
+    if not points:
+        return (f"indentation: F-max comes from one simulated pick speed ({setup_speed:g} m/s). Neither solver's "
+                "law has a rate, yet F-max moves with that speed through the rock's inertia (femcut/README.md, "
+                "demcut/README.md): runs of this layer at other speeds (rockcut run ... --test indentation "
+                "--velocity V) put the trend here")
+    pts = sorted(p for p in points if isinstance(p[1], (int, float)))
+    own = next((p for p in pts if p[0] == setup_speed), None)
+    other = next((p for p in pts if p[0] != setup_speed), None)
+    if own is None or other is None or not other[1]:
+        return None
+    change = own[1] / other[1] - 1.0
+    return (f"indentation: F-max at the set-up's {setup_speed:g} m/s is {own[1]:.3g} kN, {abs(change) * 100:.0f} % "
+            f"{'above' if change >= 0 else 'below'} the {other[1]:.3g} kN at {other[0]:g} m/s (runs in the cache): "
+            "the simulated speed is part of this answer")
 
 
 def _history(key):
@@ -244,6 +267,13 @@ def _layer(study, layer, methods, fidelity, seeds, by, out, render):
     data["reconciliation"] = reconcile_rows(data)
     data["velocity"] = {m: [(v, f, vol) for v, f, vol, _ in pts]
                         for m, pts in _velocity_runs(study, layer, methods, fidelity).items()}
+    data["indentation_velocity"] = {m: [(v, f, d) for v, f, d, _ in pts]
+                                    for m, pts in _velocity_runs(study, layer, methods, fidelity, "indentation").items()}
+    for m, g in data["methods"].items():
+        if (g.get("indentation") or {}).get("fmax_kn") is not None:
+            w = speed_warning(data["indentation_velocity"].get(m), ind_setup["velocity_m_s"])
+            if w:
+                g["warnings"].append(w)
     return data
 
 

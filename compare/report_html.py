@@ -157,6 +157,11 @@ def _layer_section(ld, pngs):
                  if "indentation" in pngs else _missing("no indentation run finished"))
     if "indentation_cracks" in pngs:
         parts.append(_img(pngs["indentation_cracks"], "Indentation: tensile (solid) and shear (dashed) cracks against depth"))
+    if ld.get("indentation_velocity"):
+        parts.append("<p>Indentation F-max against the simulated pick speed (runs found in the cache):</p><ul class=c>" +
+                     "".join(f"<li>{_e(SOLVER[m])}: " + "; ".join(f"{_num(v, 'g')} m/s: {_num(f, '.3f')} kN at "
+                                                              f"{_num(d, '.2f')} mm" for v, f, d in sorted(pts)) + "</li>"
+                             for m, pts in ld["indentation_velocity"].items()) + "</ul>")
     parts.append("<h3>Linear cut</h3>")
     if "cut_forces" in pngs:
         parts.append(_img(pngs["cut_forces"], "Cutting, normal and side force against travel (the study's Fig. 9)"))

@@ -156,8 +156,9 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
         return original(material, pick, setup, **kw)
     monkeypatch.setattr(fake, "run_indentation", broken)
     from compare.batch import Job, run_batch
-    run_batch([Job.make("run", study.folder, "b", "fem", "linear_cut", "smoke", velocity=v) for v in (0.5, 2.0)],
-              client=client, progress=False)                 # a velocity study of b with fem, made beforehand
+    run_batch([Job.make("run", study.folder, "b", "fem", "linear_cut", "smoke", velocity=v) for v in (0.5, 2.0)] +
+              [Job.make("run", study.folder, "b", "fem", "indentation", "smoke", velocity=0.25)],
+              client=client, progress=False)                 # velocity studies of b with fem, made beforehand
     out = tmp_path / "rep"
     report = build_report(study.folder, ["b", "a"], "smoke", ("dem", "fem"), out, seeds=(0, 1), client=client,
                           progress=False, render=True, log=lambda *a: None)
@@ -185,6 +186,12 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
     assert a["class"]["class"] is not None and a["class"]["levels"]["fmax_kn"] is not None
     assert sorted(p[0] for p in b["velocity"]["fem"]) == [0.5, 1.0, 2.0] and "dem" not in b["velocity"]
     assert "Velocity study" in page and "velocity" not in data["layers"]["a"] or not data["layers"]["a"]["velocity"]
+    # the indentation's answer depends on the simulated speed: the report says so, with the cached runs' numbers
+    assert sorted(p[0] for p in b["indentation_velocity"]["fem"]) == [0.25, 0.5]
+    fem_warn = [w for w in b["methods"]["fem"]["warnings"] if "pick speed" in w or "simulated speed" in w]
+    assert len(fem_warn) == 1 and "at 0.25 m/s (runs in the cache)" in fem_warn[0]
+    assert any("one simulated pick speed (0.5 m/s)" in w for w in b["methods"]["dem"]["warnings"])
+    assert "Indentation F-max against the simulated pick speed" in page
     # the stand-in writes no VTK: the report says so in place of the picture
     assert "no VTK snapshots" in page
     for row in b["reconciliation"]:
@@ -224,3 +231,13 @@ def test_run_and_compare_batches_print_one_summary(fake, tmp_path, monkeypatch, 
     assert "rendering switched off" in (tmp_path / "p" / "report.html").read_text()
     assert main(["report", "cases/chuanyandong", "--layers", "zz", "--out", str(tmp_path / "q")]) == 1
     assert "zz" in capsys.readouterr().err
+
+
+def test_the_speed_warning_says_what_the_cached_runs_at_other_speeds_give():
+    from compare.report import speed_warning
+    alone = speed_warning(None, 0.5)
+    assert "one simulated pick speed (0.5 m/s)" in alone and "--velocity V" in alone
+    w = speed_warning([(0.5, 2.158, 4.1), (0.125, 1.895, 3.9), (1.0, 2.517, 4.4)], 0.5)
+    assert "2.16 kN, 14 % above the 1.9 kN at 0.125 m/s" in w
+    assert "below the 2.5 kN at 0.25 m/s" in speed_warning([(0.5, 2.0, 1.0), (0.25, 2.5, 1.0)], 0.5)
+    assert speed_warning([(0.25, 2.5, 1.0), (1.0, 2.0, 1.0)], 0.5) is None   # the set-up's own run is not there
