@@ -2,13 +2,14 @@
 indentation F-max to the first chip per layer and tip radius, and the linear cut, with and without it.
 
     .venv/bin/python benchmarks/fem_debris.py [layers, default b] [frictions, default none,0.5]
-        [tip radii in mm, default 0.5] [fidelity, default coarse] [--cut] [--study=FOLDER]
+        [tip radii in mm, default 0.5] [fidelity, default coarse] [--cut] [--study=FOLDER] [--tip-zone=MM]
 
 "none" is the default model (eroded rock deleted); a number keeps the debris with that grain friction. Each
 run calls femcut with compare's set-up and the layer's calibration from the one cache (the calibration does
 not depend on the debris, which only the pick tests have). A tip radius other than the pick's (0.5 mm) is the
 wear mechanism's (docs/mechanisms.md). --cut also runs the linear cut of each layer at the pick's own tip.
 --study runs another study than cases/chuanyandong (e.g. a copy whose [model] switches on other laws).
+--tip-zone refines the indentation's elements under the tip to MM (IndentationSetup.tip_resolution).
 Prints one line a run: F-max (compare's rule), its depth, whether a chip formed, the steps and the stepping
 time, and the energy dissipated in friction (pick and debris) against the pick's work.
 Writes benchmarks/results/fem_debris_<study>_<fidelity>_<layers>.json. The wall times are speed figures only on an
@@ -42,15 +43,17 @@ def _energy(res):
             "kinetic_j": e["kinetic"]}
 
 
-def indentation(study, layer, fidelity, friction, tip_radius_mm):
+def indentation(study, layer, fidelity, friction, tip_radius_mm, tip_zone_mm=None):
     _, material = calibration(study, layer, "fem", fidelity, log=lambda *a: None)
     pick, setup, cfg = build_inputs(study, femcut, "indentation", fidelity, method="fem")
-    setup = dataclasses.replace(setup, debris_friction=friction, snapshots=0)
+    setup = dataclasses.replace(setup, debris_friction=friction, snapshots=0,
+                                tip_resolution=None if tip_zone_mm is None else tip_zone_mm * units.MM)
     mech = () if tip_radius_mm == pick.tip_radius * 1e3 else (Wear(tip_radius=tip_radius_mm * units.MM),)
     t0 = time.perf_counter()
     res = femcut.run_indentation(material, pick, setup, mechanisms=mech)
     s = summarize_indentation(res, cfg["drop_fraction"], cfg["min_chip_volume_mm3"] * units.MM3)
     return {"test": "indentation", "layer": layer, "debris_friction": friction, "tip_radius_mm": tip_radius_mm,
+            "tip_zone_mm": tip_zone_mm,
             "fmax_kn": s["fmax_kn"], "depth_at_fmax_mm": s.get("depth_at_fmax_mm"), "chipped": s.get("chipped"),
             "steps": res.steps, "stepping_s": res.wall_s, "wall_s": time.perf_counter() - t0,
             "n_eroded": res.info.get("n_eroded"), **_energy(res)}
@@ -80,13 +83,14 @@ def main():
     folder = next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("--study=")),
                   HERE.parent / "cases" / "chuanyandong")
     study = load_study(Path(folder))
+    zone = next((float(a.split("=", 1)[1]) for a in sys.argv[1:] if a.startswith("--tip-zone=")), None)
     rows = []
     for layer in layers:
         for mu in frictions:
             for rt in radii:
-                r = indentation(study, layer, fidelity, mu, rt)
+                r = indentation(study, layer, fidelity, mu, rt, zone)
                 rows.append(r)
-                print(f"{layer} indentation debris {mu} r_t {rt} mm: F-max {r['fmax_kn']:.3f} kN at "
+                print(f"{layer} indentation debris {mu} r_t {rt} mm{'' if zone is None else f' (tip zone {zone} mm)'}: F-max {r['fmax_kn']:.3f} kN at "
                       f"{r['depth_at_fmax_mm']:.2f} mm, chip {r['chipped']}; {r['steps']} steps, {r['stepping_s']:.0f} s; "
                       f"friction {r['friction_j']:.3f} of the pick's {r['work_pick_j']:.3f} J", flush=True)
             if "--cut" in sys.argv:
@@ -97,7 +101,8 @@ def main():
                       f"V {r['volume_cm3']:.3f} cm3, chips >= 10 mm3 {r['chips_10mm3']}, samples with Fc < 1 N "
                       f"{r['zero_force_samples']} of {r['samples']}; {r['steps']} steps, {r['stepping_s']:.0f} s; "
                       f"friction {r['friction_j']:.3f} of the pick's {r['work_pick_j']:.3f} J", flush=True)
-    out = HERE / "results" / f"fem_debris_{Path(folder).name}_{fidelity}_{'-'.join(layers)}.json"
+    zone_tag = "" if zone is None else f"_zone{zone:g}"
+    out = HERE / "results" / f"fem_debris_{Path(folder).name}_{fidelity}{zone_tag}_{'-'.join(layers)}.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps({"date": time.strftime("%Y-%m-%d %H:%M"), "study": str(folder),
                                "model": study.setups.get("model", {}), "runs": rows}, indent=1))
