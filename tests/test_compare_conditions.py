@@ -167,12 +167,22 @@ def test_fem_crushed_rock_reaches_femcuts_runs_and_their_key(study):
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
 
 
+def _refused_in_model(tmp_path, line, message):
+    """A copy of the study with `line` added to its [model] is refused on loading, with `message`."""
+    from compare.case import load_study
+    folder = tmp_path / "study"
+    shutil.copytree(STUDY, folder)
+    path = folder / "setups.toml"
+    path.write_text(path.read_text().replace("[model]\n", f"[model]\n{line}\n"))
+    with pytest.raises(RockcutError, match=message):
+        load_study(folder)
+
+
 def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
     """[model] fem_strength_cov sets femcut's heterogeneity in the calibration's start and in the runs (not
     demcut's), apart in the calibration key; a value out of range is refused naming the field and the range."""
     import dataclasses
     import femcut
-    from compare.case import load_study
 
     def with_cov(value):
         model = {**study.setups.get("model", {}), "fem_strength_cov": value}
@@ -188,12 +198,8 @@ def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
     assert start is not None and start.strength_cov == 0.3
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
-    folder = tmp_path / "study"
-    shutil.copytree(STUDY, folder)
-    path = folder / "setups.toml"
-    path.write_text(path.read_text().replace("[model]\n", "[model]\nfem_strength_cov = 1.5\n"))
-    with pytest.raises(RockcutError, match=r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]"):
-        load_study(folder)
+    _refused_in_model(tmp_path, "fem_strength_cov = 1.5",
+                      r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]")
 
 
 def test_fem_fragments_reach_femcuts_setups_and_not_demcuts(study):
@@ -219,7 +225,6 @@ def test_fem_debris_friction_reaches_femcuts_setups_and_not_demcuts(study, tmp_p
     import dataclasses
     import demcut
     import femcut
-    from compare.case import load_study
     model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
                                                                           "fem_debris_friction": 0.5}})
     for test in ("indentation", "linear_cut"):
@@ -229,12 +234,8 @@ def test_fem_debris_friction_reaches_femcuts_setups_and_not_demcuts(study, tmp_p
         assert "debris_friction" not in {f.name for f in dataclasses.fields(dem_setup)}
     assert runner.run_key(model, "b", "fem", "indentation", "smoke") != runner.run_key(study, "b", "fem",
                                                                                         "indentation", "smoke")
-    folder = tmp_path / "study"
-    shutil.copytree(STUDY, folder)
-    path = folder / "setups.toml"
-    path.write_text(path.read_text().replace("[model]\n", "[model]\nfem_debris_friction = 2.5\n"))
-    with pytest.raises(RockcutError, match=r"field 'model.fem_debris_friction' = 2.5: out of range.*\[0, 2\]"):
-        load_study(folder)
+    _refused_in_model(tmp_path, "fem_debris_friction = 2.5",
+                      r"field 'model.fem_debris_friction' = 2.5: out of range.*\[0, 2\]")
 
 
 def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
