@@ -130,3 +130,31 @@ def test_debris_in_a_crater_carries_the_pick_to_the_rock_below():
     assert fz_on[-1] > 500.0                           # N; 1.5 kN at 0.87 mm when this test was written
     assert rz_on[-1] == pytest.approx(fz_on[-1], rel=0.05)  # quasi-static: the base takes what the pick gives
     assert np.all(sim.node_live[orphans] == DEBRIS)
+
+
+def test_the_kernel_keeps_the_nodes_of_eroded_rock_as_debris():
+    """A pick pressed into a block whose elements erode at 0.2 % strain: without debris the nodes left with no
+    live element drop out (node_live 0); with it the explicit kernel marks each of them DEBRIS, and none drops."""
+    import dataclasses
+    d = discretise(box(np.linspace(0, 8e-3, 9), np.linspace(0, 8e-3, 9), np.linspace(-4e-3, 0, 5)))
+    rock = dataclasses.replace(Material.from_lab(**LAYER_B), strain_limit=0.002)
+    used = np.zeros(d.n_nodes, bool)
+    used[d.conn.ravel()] = True
+    out = {}
+    for mu in (None, 0.5):
+        sim = Simulation(d, rock, damping=0.3)
+        base = np.nonzero(d.points[:, 2] < -4e-3 + 1e-9)[0]
+        for k in range(3):
+            sim.prescribe(base, k)
+        sim.set_debris(mu)
+        sim.set_pick(Pick(), (4e-3, 4e-3, 0.5e-3), (0, 0, 1), (0, 0, -1.0))   # the tip sphere on the top face
+        for _ in range(15):
+            sim.run_chunk(100, 100)
+        out[mu] = sim
+    off, on = out[None], out[0.5]
+    assert (off.alive == 0).sum() > 0 and np.any((off.node_live == 0) & used)
+    assert not np.any(off.node_live == DEBRIS)
+    assert np.any(on.node_live == DEBRIS) and not np.any((on.node_live == 0) & used)
+    # a debris node is exactly a node all of whose elements are gone
+    gone = np.bincount(d.conn[on.alive == 1].ravel(), minlength=d.n_nodes) == 0
+    np.testing.assert_array_equal(on.node_live == DEBRIS, gone & used)
