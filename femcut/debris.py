@@ -18,9 +18,10 @@ The spheres do not rotate (no rolling), which stands for the interlocking of ang
 Stability: a pair's spring is DEBRIS_STIFFNESS x the smaller mass / dt^2, so that on any node k / m stays
 at most that factor per contact. A debris sphere among 12 neighbours then has (omega dt)^2 <= 1.2, and a
 surface node (element stiffness, (omega dt)^2 = 1.96 at dt_safety 0.7) with the pick's penalty (0.8) and
-four debris contacts reaches 3.16 < 4. The stiffness is 0.2 M h for a node of spacing h (M the P-wave
-modulus): a pressure p compresses a layer of debris by p / (0.2 M) of its thickness, 3 % at 100 MPa in
-layer b. Crushed rock is far more compliant than intact rock, so this errs on the stiff side.
+four debris contacts reaches 3.16 < 4. On the tensor grid (node spacing h, smallest altitude h / sqrt 2) the
+stiffness is 0.41 M h (M the P-wave modulus): a pressure p compresses a layer of debris by p / (0.41 M) of its
+thickness, 7 % at 100 MPa in layer b. Crushed rock is far more compliant than intact rock, so this errs on
+the stiff side.
 """
 from __future__ import annotations
 
