@@ -68,12 +68,10 @@ def pairs(position: np.ndarray, node_live: np.ndarray, radius: np.ndarray, margi
     debris = np.nonzero(node_live >= DEBRIS)[0]
     if debris.size == 0:
         return no_pairs()
-    live = node_live > 0
-    reach = radius[debris].max() + radius[live].max() + margin
+    reach = 2.0 * radius[debris].max() + margin
     lo = position[debris].min(axis=0) - reach
     hi = position[debris].max(axis=0) + reach
-    near = np.nonzero(live & np.all((position >= lo) & (position <= hi), axis=1))[0]
-    reach = radius[debris].max() + radius[near].max() + margin
+    near = np.nonzero((node_live > 0) & np.all((position >= lo) & (position <= hi), axis=1))[0]
     tree = cKDTree(position[near])
     found = tree.query_pairs(reach, output_type="ndarray")
     if found.size == 0:
