@@ -62,7 +62,11 @@ def no_pairs():
 
 def pairs(position: np.ndarray, node_live: np.ndarray, radius: np.ndarray, margin: float, old=None):
     """(P, 2) node pairs (i < j), at least one of each a debris node, whose spheres are within `margin` of
-    touching; each pair's rest overlap and tangential spring displacement (P, 3). Both are carried over
+    touching, searched within twice the largest debris radius: a live node with a larger sphere (outside the
+    fine zone, where no rock erodes) is found only once the centres are that close. Searching out to the
+    largest live sphere near the debris was tried and undone: on a graded mesh that reaches the coarse
+    elements' few mm, and a coarse indentation with the tip zone then ran over 15 min at 3.4 GB, in numpy
+    indexing (most likely the pair lists; not profiled further). Each pair's rest overlap and tangential spring displacement (P, 3). Both are carried over
     from `old` = (pairs, rest, shear) for a pair listed before; a new pair's rest overlap is the overlap it
     is first listed with (zero for a pair that closes in from a gap), its tangential displacement zero."""
     debris = np.nonzero(node_live >= DEBRIS)[0]
