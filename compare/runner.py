@@ -108,7 +108,7 @@ def calibration_inputs(study, layer, solver, fidelity):
     strip = _fem_strip(study) if solver.__name__ == "femcut" else None
     if strip is not None:
         targets["bts_strip_half_angle_deg"] = strip
-    fem_law = _fem_material(study) if solver.__name__ == "femcut" else {}
+    fem_law = _fem_material(study, targets) if solver.__name__ == "femcut" else {}
     if fem_law:
         # these laws change the strengths they are fitted to (layer b at coarse, fitted with crushed rock eroding:
         # UCS 21.3 -> 27.9 MPa, BTS 4.04 -> 3.47 MPa with crushed rock keeping its pressure), so the calibration
@@ -136,9 +136,19 @@ def _fem_strip(study):
     return None if value is None else float(value)
 
 
-def _fem_material(study):
-    """{femcut Material field: value} of the laws the study's [model] switches on (none: the default law)."""
+def hoek_brown_m(ucs, bts):
+    """Hoek-Brown's m of intact rock whose envelope s1 = s3 + ucs sqrt(m s3 / ucs + 1) passes through the uniaxial
+    tensile strength bts: m = ucs/bts - bts/ucs (Hoek's estimate m ~ ucs/bts, made exact)."""
+    return ucs / bts - bts / ucs
+
+
+def _fem_material(study, targets=None):
+    """{femcut Material field: value} of the laws the study's [model] switches on (none: the default law).
+    The Hoek-Brown m is the layer's (from the lab targets' UCS and BTS), so it is set only when the targets are
+    given: the calibration's start carries it, and the calibrated material keeps it."""
     model, out = _model(study), {}
+    if targets is not None and model.get("fem_shear_envelope", "drucker_prager") == "hoek_brown":
+        out["hoek_brown_m"] = hoek_brown_m(targets["ucs"], targets["bts"])
     if model.get("fem_crushed_rock", "erodes") == "keeps_pressure":
         out["crushed_keeps_pressure"] = True
     if model.get("fem_strength_cov"):

@@ -12,6 +12,9 @@ Law (the crack-band damage law of femcut/README.md, with the choices stated):
   the onset is the Mohr-Coulomb UCS. Using s_- (not s) leaves the tensile regime to the Rankine branch;
   with full s, the Brazilian centre (s_1 = ft, s_3 = -3 ft) would yield in shear first for every layer
   whose UCS/BTS is below about 6 (all five here);
+- or, with Material.hoek_brown_m = m > 0, Hoek-Brown's measure of s_-: with sc1 >= sc3 >= 0 its largest and
+  smallest compressions, the q that puts (sc1, sc3) on s1 = s3 + q sqrt(m s3 / q + 1), divided by E. It too is
+  |s| / E in uniaxial compression, so fc stays the UCS; under confinement it grows as sqrt(s3), not linearly;
 - exponential softening with crack band: d = 1 - (e0/k) exp(-(k - e0)/(ef - e0)), ef = G/(f h) + e0/2;
 - nominal stress (1 - d_t) s_+ + (1 - d_c) s_-, the split built from eigenvalues only (one projector);
   with crushed_keeps_pressure, (1 - d_t) s_+ (none once d_c reaches d_crit) + p_- I + w dev(s_-).
@@ -23,7 +26,7 @@ import math
 from numba import njit
 
 from .material import (P_CRACK_D, P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_ERODE_T, P_FC, P_FT, P_GC, P_GF,
-                       P_LAMBDA, P_MU)
+                       P_HB_M, P_LAMBDA, P_MU)
 
 SQRT3 = math.sqrt(3.0)
 
@@ -47,6 +50,16 @@ def sym_eigvals(a00, a11, a22, a01, a02, a12):
     s1 = q + 2.0 * p * c
     s3 = q + p * (-c - SQRT3 * sn)  # 2 cos(phi + 2 pi / 3) = -cos(phi) - sqrt(3) sin(phi)
     return s1, 3.0 * q - s1 - s3, s3
+
+
+@njit(inline="always", cache=True)
+def hoek_brown_stress(sc1, sc3, m):
+    """The uniaxial strength q whose Hoek-Brown envelope s1 = s3 + q sqrt(m s3 / q + 1) passes through the
+    compressions sc1 >= sc3 >= 0: the root of q^2 + m sc3 q - (sc1 - sc3)^2 = 0. It is homogeneous of degree 1
+    and at most sc1 - sc3, so |s| and sqrt(2) |dev s| bound it."""
+    d = sc1 - sc3
+    b = m * sc3
+    return 2.0 * d * d / (b + math.sqrt(b * b + 4.0 * d * d)) if d > 0.0 else 0.0
 
 
 @njit(inline="always", cache=True)
@@ -143,14 +156,19 @@ def update_stress(e, eps, prm, eprop, kt, kc, dt, dc, crack):
     if prm[P_ELASTIC] != 0.0:
         return (s00, s11, s22, s01, s02, s12), 0
     a = prm[P_DP_A]
-    # Cheap bounds: s_1 <= p + sqrt(2/3) |dev s|, m(s_-) <= |s| / (1 - sqrt(3) a). Below both histories
-    # nothing can grow, and the eigenvalues are needed only if the two damages differ (stress split).
+    hb_m = prm[P_HB_M]
+    # Cheap bounds: s_1 <= p + sqrt(2/3) |dev s|, m(s_-) <= |s| / (1 - sqrt(3) a) (Drucker-Prager) or
+    # min(|s|, sqrt(2) |dev s|) (Hoek-Brown). Below both histories nothing can grow, and the eigenvalues are
+    # needed only if the two damages differ (stress split).
     p = tr * (lam + 2.0 * mu / 3.0)
     d00, d11, d22 = s00 - p, s11 - p, s22 - p
     dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * (s01 * s01 + s02 * s02 + s12 * s12)
     norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * (s01 * s01 + s02 * s02 + s12 * s12)
     t_bound = (p + math.sqrt(2.0 / 3.0 * dev2)) / young
-    c_bound = math.sqrt(norm2) / (1.0 - SQRT3 * a) / young
+    if hb_m > 0.0:
+        c_bound = math.sqrt(min(norm2, 2.0 * dev2)) / young
+    else:
+        c_bound = math.sqrt(norm2) / (1.0 - SQRT3 * a) / young
     need_t = t_bound > kt[e]
     need_c = c_bound > kc[e]
     have_eig = False
@@ -168,9 +186,12 @@ def update_stress(e, eps, prm, eprop, kt, kc, dt, dc, crack):
                 dt[e] = max(dt[e], softening(eq, e0, band_failure_strain(prm[P_GF], ft, h, e0)))
         if need_c:
             n1, n2, n3 = min(l1, 0.0), min(l2, 0.0), min(l3, 0.0)
-            i1 = n1 + n2 + n3
-            j2 = ((n1 - n2) ** 2 + (n2 - n3) ** 2 + (n3 - n1) ** 2) / 6.0
-            eq = (a * i1 + math.sqrt(j2)) / (1.0 / SQRT3 - a) / young
+            if hb_m > 0.0:
+                eq = hoek_brown_stress(-n3, -n1, hb_m) / young
+            else:
+                i1 = n1 + n2 + n3
+                j2 = ((n1 - n2) ** 2 + (n2 - n3) ** 2 + (n3 - n1) ** 2) / 6.0
+                eq = (a * i1 + math.sqrt(j2)) / (1.0 / SQRT3 - a) / young
             if eq > kc[e]:
                 kc[e] = eq
                 fc = prm[P_FC] * eprop[e, 1]

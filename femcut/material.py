@@ -16,6 +16,8 @@ KIC_PER_TENSILE_STRENGTH = 0.145  # m^0.5
 # 50-250 G_f (Nakamura & Higai 2001; Vonk 1992); we take the low end of that range for brittle rock.
 DEFAULT_GC_OVER_GF = 50.0
 MAX_STRENGTH_COV = 1.0
+# Hoek's intact-rock m spans about 4 (claystone) to 33 (granite); 100 leaves room for UCS/BTS ratios of any rock.
+MAX_HOEK_BROWN_M = 100.0
 
 
 def fracture_energy_estimate(tensile_strength: float, young: float, poisson: float) -> float:
@@ -59,10 +61,18 @@ class Material:
     # of rock; each element's tensile strength and cohesion get a Weibull factor of mean 1 drawn from the run's
     # seed. 0: uniform rock (the default).
     strength_cov: float = 0.0
+    # The onset of shear damage. 0 (the default): the Drucker-Prager cone on cohesion and friction_angle_deg.
+    # m > 0: Hoek-Brown's intact-rock envelope s1 = s3 + fc sqrt(m s3 / fc + 1), with fc the same uniaxial
+    # strength (`compressive_strength`), so that the calibration fits the same cohesion; its strength grows
+    # with the confinement as sqrt(s3), not linearly. friction_angle_deg still sets the residual friction of
+    # crushed rock and a joint-free element's tensile side is Rankine's in both.
+    hoek_brown_m: float = 0.0
 
     def __post_init__(self):
         if not 0.0 <= self.strength_cov <= MAX_STRENGTH_COV:
             raise ValueError(f"Material.strength_cov = {self.strength_cov!r} must be in [0, {MAX_STRENGTH_COV}]")
+        if not 0.0 <= self.hoek_brown_m <= MAX_HOEK_BROWN_M:
+            raise ValueError(f"Material.hoek_brown_m = {self.hoek_brown_m!r} must be in [0, {MAX_HOEK_BROWN_M}]")
 
     @classmethod
     def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,
@@ -117,10 +127,11 @@ class Material:
         out[P_ELASTIC] = 1.0 if elastic else 0.0
         out[P_ERODE_T] = 1.0 if self.erode_on_tensile_damage else 0.0
         out[P_CRUSH_P] = 1.0 if self.crushed_keeps_pressure else 0.0
+        out[P_HB_M] = self.hoek_brown_m
         # P_J_TAN, P_J_COH: the joints mechanism's friction (tan phi_j) and cohesion, set by Simulation.set_joints
         return out
 
 
 (P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC,
- P_ERODE_T, P_CRUSH_P, P_J_TAN, P_J_COH) = range(16)
-N_PARAMS = 16
+ P_ERODE_T, P_CRUSH_P, P_J_TAN, P_J_COH, P_HB_M) = range(17)
+N_PARAMS = 17

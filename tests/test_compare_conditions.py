@@ -202,6 +202,29 @@ def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
                       r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]")
 
 
+def test_fem_shear_envelope_sets_the_layers_hoek_brown_m_in_femcuts_calibration(study, tmp_path):
+    """[model] fem_shear_envelope = "hoek_brown" gives femcut's calibration start the layer's m = UCS/BTS -
+    BTS/UCS (b: 21.35 / 4.13 MPa, m = 4.976), not demcut's, apart in the calibration key; the calibrated material
+    carries it into the runs. Another name is refused by name."""
+    import dataclasses
+    import demcut
+    import femcut
+    model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                          "fem_shear_envelope": "hoek_brown"}})
+    _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
+    assert start.hoek_brown_m == pytest.approx(21.35 / 4.13 - 4.13 / 21.35, rel=1e-12)
+    _, _, aD = runner.calibration_inputs(model, "aD", femcut, "smoke")
+    assert aD.hoek_brown_m == pytest.approx(144.68 / 8.08 - 8.08 / 144.68, rel=1e-12)
+    assert runner.calibration_inputs(study, "b", femcut, "smoke")[2] is None
+    dem_start = runner.calibration_inputs(model, "b", demcut, "smoke")[2]
+    assert dem_start is None or not hasattr(dem_start, "hoek_brown_m")
+    assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
+        runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
+    calibrated = dataclasses.replace(start, tensile_strength=4.0e6)
+    assert runner.run_material(model, "fem", calibrated).hoek_brown_m == start.hoek_brown_m
+    _refused_in_model(tmp_path, 'fem_shear_envelope = "mohr"', r"model.fem_shear_envelope.*mohr")
+
+
 def test_fem_fragments_reach_femcuts_setups_and_not_demcuts(study):
     """[model] fem_fragments = "faces" sets femcut's fragment search in both tests' set-ups (demcut's have no
     such field), changes the run's key, and a value outside the declared choices is refused by name."""

@@ -4,6 +4,7 @@ import pytest
 from numba import njit
 
 from femcut.damage import sym_eigvals, update_stress
+from femcut.explicit import elastic_trial
 from femcut.material import Material
 
 LAYER_B = dict(density=2750.0, young=3.10e9, poisson=0.22, bts=4.13e6, cohesion=4.70e6, friction_angle_deg=42.52)
@@ -108,3 +109,96 @@ def test_uniaxial_compression_onset_is_mohr_coulomb_ucs(rock):
         e = -f * e0
         _update((e, -nu * e, -nu * e, 0.0, 0.0, 0.0), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
         assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
+
+
+def _principal_strain(rock, s1, s3):
+    """Strain (tensor shear) of the principal stresses (s1, s3, s3) in Pa, compression negative."""
+    nu, young = rock.poisson, rock.young
+    return ((s1 - 2 * nu * s3) / young, (s3 - nu * (s1 + s3)) / young, (s3 - nu * (s1 + s3)) / young, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("confining_mpa", [0.0, 2.0, 5.0, 10.0, 40.0])
+def test_hoek_brown_onset_is_on_its_envelope(rock, confining_mpa):
+    """Material.hoek_brown_m > 0: in triaxial compression the shear damage starts at s1 = s3 + fc sqrt(m s3 /
+    fc + 1), fc the same UCS as the Drucker-Prager law's (layer b's m = UCS/BTS - BTS/UCS = 4.98)."""
+    import dataclasses
+    hb = dataclasses.replace(rock, hoek_brown_m=21.35 / 4.13 - 4.13 / 21.35)
+    prm, fc, s3 = hb.kernel_params(), hb.compressive_strength, confining_mpa * 1e6
+    envelope = s3 + fc * np.sqrt(hb.hoek_brown_m * s3 / fc + 1.0)
+    for f in (0.99, 1.01):
+        kt, kc = np.array([hb.tensile_strength / hb.young]), np.array([fc / hb.young])
+        dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+        s1 = s3 + f * (envelope - s3)   # 1 % of the deviator either side of the envelope
+        _update(_principal_strain(hb, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+        assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
+
+
+def test_hoek_brown_envelope_lies_below_drucker_prager_under_high_confinement(rock):
+    """The two envelopes share the UCS; with layer b's m and phi, Hoek-Brown's curve is the weaker at 40 MPa
+    confinement (the point of the law: its strength grows as sqrt(s3), Mohr-Coulomb's linearly)."""
+    import dataclasses
+    hb = dataclasses.replace(rock, hoek_brown_m=4.98)
+    s3, fc = 40e6, rock.compressive_strength
+    k = (1 + np.sin(np.radians(42.52))) / (1 - np.sin(np.radians(42.52)))
+    dp_onset, hb_onset = [], []
+    for law, out in ((rock, dp_onset), (hb, hb_onset)):
+        prm = law.kernel_params()
+        for s1 in np.linspace(s3, s3 + k * 60e6, 601):
+            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
+            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+            _update(_principal_strain(law, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+            if dc[0] > 0:
+                out.append(s1)
+                break
+    assert hb_onset[0] < 0.8 * dp_onset[0]
+
+
+@njit
+def _trial(h, prm, kt, kc, dmt, dmc):
+    return elastic_trial(0, h[0, 0], h[0, 1], h[0, 2], h[1, 0], h[1, 1], h[1, 2], h[2, 0], h[2, 1], h[2, 2],
+                         prm, kt, kc, dmt, dmc)[0]
+
+
+@pytest.mark.parametrize("hoek_brown_m", [0.0, 4.98, 17.8])
+def test_fast_path_never_skips_a_state_whose_damage_would_grow(rock, hoek_brown_m):
+    """explicit.elastic_trial takes an undamaged element past the damage update only when its bounds say the
+    update changes nothing: 20000 random small strains (some triaxial, some sheared) near the onset, for both
+    envelopes; in every state it lets through, update_stress leaves both histories and damages as they were."""
+    import dataclasses
+    law = dataclasses.replace(rock, hoek_brown_m=hoek_brown_m)
+    prm, rng = law.kernel_params(), np.random.default_rng(7)
+    e0 = law.compressive_strength / law.young
+    skipped = 0
+    for _ in range(20000):
+        h = rng.normal(size=(3, 3)) * e0 * rng.uniform(0.05, 0.6)
+        h -= np.eye(3) * e0 * rng.uniform(0.0, 3.0)      # confinement up to a few UCS
+        kt, kc = np.array([law.tensile_strength / law.young]), np.array([e0 * rng.uniform(1.0, 2.0)])
+        dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+        if _trial(h, prm, kt, kc, dt, dc):
+            continue
+        skipped += 1
+        before = (kt[0], kc[0])
+        eps = (h[0, 0], h[1, 1], h[2, 2], (h[0, 1] + h[1, 0]) / 2, (h[0, 2] + h[2, 0]) / 2, (h[1, 2] + h[2, 1]) / 2)
+        _update(eps, prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+        assert (kt[0], kc[0]) == before and dt[0] == 0.0 and dc[0] == 0.0
+    assert skipped > 2000    # the fast path is taken, so the check means something
+
+
+def test_equibiaxial_compression_crushes_with_hoek_brown_at_the_ucs_and_never_with_drucker_prager(rock):
+    """Plane-stress equibiaxial compression (-p, -p, 0), the state under a Brazilian platen or at a free face
+    beside the pick. The Drucker-Prager cone fitted to Mohr-Coulomb's compressive meridian is open there when
+    a > 1 / (2 sqrt(3)), i.e. phi > 36.87 deg (layer b: 42.52 deg, a = 0.336): its measure falls as p grows,
+    and no p crushes the rock. Hoek-Brown (and Mohr-Coulomb) ignore s2: the onset is the UCS."""
+    import dataclasses
+    a, _ = rock.drucker_prager
+    assert a > 1 / (2 * np.sqrt(3))
+    fc = rock.compressive_strength
+    for law, onset in ((rock, None), (dataclasses.replace(rock, hoek_brown_m=4.98), fc)):
+        prm = law.kernel_params()
+        for f in (0.99, 1.01, 10.0):
+            p = f * fc
+            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
+            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+            e_in, e_out = -p * (1 - law.poisson) / law.young, 2 * law.poisson * p / law.young
+            _update((e_in, e_in, e_out, 0.0, 0.0, 0.0), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+            assert (dc[0] > 0) == (onset is not None and p > onset)

@@ -47,6 +47,25 @@ def test_triaxial_friction_angle_within_3_degrees():
 
 
 @pytest.mark.slow
+def test_hoek_brown_triaxial_follows_its_envelope_within_2_percent():
+    """With Material.hoek_brown_m = UCS/BTS - BTS/UCS (4.98 for b) the virtual triaxial peaks at 0, 5 and 10 MPa
+    lie on s1 = s3 + fc sqrt(m s3 / fc + 1), fc the model's UCS: the law's onset reaches the specimen as the
+    peak, as for Drucker-Prager above (2 %: the peak comes a few steps after the onset). The line through them
+    reads phi = 27.9 deg, not Table 3's 42.5: that angle is UCS/BTS (docs/physics.md, Shear envelope)."""
+    import dataclasses
+    rock = dataclasses.replace(rock_b(), hoek_brown_m=21.35 / 4.13 - 4.13 / 21.35)
+    s3 = np.array([0.0, 5e6, 10e6])
+    peaks = np.array([lab_test("triaxial", confining_stress=s, material=rock).peak for s in s3])
+    fc, m = rock.compressive_strength, rock.hoek_brown_m
+    envelope = s3 + fc * np.sqrt(m * s3 / fc + 1.0)
+    k = np.polyfit(s3, peaks, 1)[0]
+    phi = math.degrees(math.asin((k - 1) / (k + 1)))
+    print(f"\nHoek-Brown triaxial layer b coarse: sigma1 = {[round(float(p) / 1e6, 3) for p in peaks]} MPa against "
+          f"{[round(float(p) / 1e6, 3) for p in envelope]}; phi of the line = {phi:.2f} deg")
+    np.testing.assert_allclose(peaks, envelope, rtol=0.02)
+
+
+@pytest.mark.slow
 def test_saturated_ucs_is_k_r_times_dry_within_5_percent():
     """Saturated (s = 1, exponent 1) over dry virtual UCS = K_R = 0.77 within 5 % (the issue's bound).
     Moisture scales tensile strength and cohesion only, so the Drucker-Prager onset scales exactly; the
