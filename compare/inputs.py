@@ -205,7 +205,7 @@ FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm", meaning="parti
 BOND_MODELS = ("brittle", "softening")
 CRUSHED_ROCK = ("erodes", "keeps_pressure")
 FRAGMENTS = ("nodes", "faces")
-SHEAR_ENVELOPES = ("drucker_prager", "hoek_brown")
+SHEAR_ENVELOPES = ("drucker_prager", "hoek_brown", "mohr_coulomb")
 BOND_FRICTION = ("start", "fitted")
 MODEL_FIELDS = {
     "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
@@ -240,11 +240,13 @@ MODEL_FIELDS = {
                                "or 0: uniform rock. Set in the calibration's start, so the layer is calibrated "
                                "with it", to="compare.calibration_inputs"),
     "fem_shear_envelope": Choice(SHEAR_ENVELOPES, required=False, meaning="femcut's onset of shear damage: the "
-                                 "Drucker-Prager cone on the layer's c and phi (default), or Hoek-Brown's curved "
+                                 "Drucker-Prager cone on the layer's c and phi (default); Hoek-Brown's curved "
                                  "intact-rock envelope through the same UCS, with m = UCS/BTS - BTS/UCS from the "
                                  "layer's lab strengths, so that it also meets the BTS in uniaxial tension "
-                                 "(Material.hoek_brown_m). Set in the calibration's start, so the layer is calibrated "
-                                 "with it", to="compare.calibration_inputs"),
+                                 "(Material.hoek_brown_m); or Mohr-Coulomb's line on c and phi, the cone's line in "
+                                 "triaxial compression but blind to the intermediate stress "
+                                 "(Material.mohr_coulomb_onset). Set in the calibration's start, so the layer is "
+                                 "calibrated with it", to="compare.calibration_inputs"),
     "fem_fragments": Choice(FRAGMENTS, required=False, meaning="what holds femcut's rock together in its fragment "
                             "search: elements that share a node (default) or only elements that share a face, so "
                             "that a piece held to the block by nodes and edges alone is a chip "

@@ -147,8 +147,11 @@ def _fem_material(study, targets=None):
     The Hoek-Brown m is the layer's (from the lab targets' UCS and BTS), so it is set only when the targets are
     given: the calibration's start carries it, and the calibrated material keeps it."""
     model, out = _model(study), {}
-    if targets is not None and model.get("fem_shear_envelope", "drucker_prager") == "hoek_brown":
+    envelope = model.get("fem_shear_envelope", "drucker_prager")
+    if targets is not None and envelope == "hoek_brown":
         out["hoek_brown_m"] = hoek_brown_m(targets["ucs"], targets["bts"])
+    if envelope == "mohr_coulomb":
+        out["mohr_coulomb_onset"] = True
     if model.get("fem_crushed_rock", "erodes") == "keeps_pressure":
         out["crushed_keeps_pressure"] = True
     if model.get("fem_strength_cov"):

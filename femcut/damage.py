@@ -15,6 +15,8 @@ Law (the crack-band damage law of femcut/README.md, with the choices stated):
 - or, with Material.hoek_brown_m = m > 0, Hoek-Brown's measure of s_-: with sc1 >= sc3 >= 0 its largest and
   smallest compressions, the q that puts (sc1, sc3) on s1 = s3 + q sqrt(m s3 / q + 1), divided by E. It too is
   |s| / E in uniaxial compression, so fc stays the UCS; under confinement it grows as sqrt(s3), not linearly;
+- or, with Material.mohr_coulomb_onset, Mohr-Coulomb's measure (sc1 - k sc3) / E, the same line as the cone's
+  in triaxial compression but blind to s2;
 - exponential softening with crack band: d = 1 - (e0/k) exp(-(k - e0)/(ef - e0)), ef = G/(f h) + e0/2;
 - nominal stress (1 - d_t) s_+ + (1 - d_c) s_-, the split built from eigenvalues only (one projector);
   with crushed_keeps_pressure, (1 - d_t) s_+ (none once d_c reaches d_crit) + p_- I + w dev(s_-).
@@ -26,7 +28,7 @@ import math
 from numba import njit
 
 from .material import (P_CRACK_D, P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_ERODE_T, P_FC, P_FT, P_GC, P_GF,
-                       P_HB_M, P_LAMBDA, P_MU)
+                       P_HB_M, P_LAMBDA, P_MC_K, P_MU)
 
 SQRT3 = math.sqrt(3.0)
 
@@ -156,16 +158,16 @@ def update_stress(e, eps, prm, eprop, kt, kc, dt, dc, crack):
     if prm[P_ELASTIC] != 0.0:
         return (s00, s11, s22, s01, s02, s12), 0
     a = prm[P_DP_A]
-    hb_m = prm[P_HB_M]
+    hb_m, mc_k = prm[P_HB_M], prm[P_MC_K]
     # Cheap bounds: s_1 <= p + sqrt(2/3) |dev s|, m(s_-) <= |s| / (1 - sqrt(3) a) (Drucker-Prager) or
-    # min(|s|, sqrt(2) |dev s|) (Hoek-Brown). Below both histories nothing can grow, and the eigenvalues are
-    # needed only if the two damages differ (stress split).
+    # min(|s|, sqrt(2) |dev s|) (Hoek-Brown, Mohr-Coulomb: both at most sc1 - sc3). Below both histories
+    # nothing can grow, and the eigenvalues are needed only if the two damages differ (stress split).
     p = tr * (lam + 2.0 * mu / 3.0)
     d00, d11, d22 = s00 - p, s11 - p, s22 - p
     dev2 = d00 * d00 + d11 * d11 + d22 * d22 + 2.0 * (s01 * s01 + s02 * s02 + s12 * s12)
     norm2 = s00 * s00 + s11 * s11 + s22 * s22 + 2.0 * (s01 * s01 + s02 * s02 + s12 * s12)
     t_bound = (p + math.sqrt(2.0 / 3.0 * dev2)) / young
-    if hb_m > 0.0:
+    if hb_m > 0.0 or mc_k > 0.0:
         c_bound = math.sqrt(min(norm2, 2.0 * dev2)) / young
     else:
         c_bound = math.sqrt(norm2) / (1.0 - SQRT3 * a) / young
@@ -188,6 +190,8 @@ def update_stress(e, eps, prm, eprop, kt, kc, dt, dc, crack):
             n1, n2, n3 = min(l1, 0.0), min(l2, 0.0), min(l3, 0.0)
             if hb_m > 0.0:
                 eq = hoek_brown_stress(-n3, -n1, hb_m) / young
+            elif mc_k > 0.0:
+                eq = (mc_k * n1 - n3) / young      # sc1 - k sc3 with sc1 = -n3, sc3 = -n1
             else:
                 i1 = n1 + n2 + n3
                 j2 = ((n1 - n2) ** 2 + (n2 - n3) ** 2 + (n3 - n1) ** 2) / 6.0

@@ -40,8 +40,8 @@ from numba import njit, prange
 from .contact import apply_contact
 from .damage import strain_limit_exceeded, update_stress
 from .debris import DEBRIS, debris_contact
-from .material import (P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_HB_M, P_J_COH, P_J_TAN, P_LAMBDA, P_MU,
-                       P_STRAIN_LIMIT)
+from .material import (P_CRUSH_P, P_DCRIT, P_DP_A, P_E, P_ELASTIC, P_HB_M, P_J_COH, P_J_TAN, P_LAMBDA, P_MC_K,
+                       P_MU, P_STRAIN_LIMIT)
 from .mechanisms.joints import joint_cap
 
 (ACC_T, ACC_ERODED_VOL, ACC_CRACK_T, ACC_CRACK_S, ACC_N_ERODED, ACC_W_PICK, ACC_W_BC, ACC_D_DAMP, ACC_D_FRIC,
@@ -141,7 +141,8 @@ def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, d
     is at most x, and with |s_-|, at most |s|). Under a confining pressure every element carries |s| of a
     few MPa but almost no shear; with `update_stress`'s bound |s| / (1 - sqrt(3) a) all of them took the
     slow path (a 5 MPa confined coarse indentation of b: element loop 2.28 against 1.65 ms per step).
-    With Hoek-Brown (P_HB_M > 0) the bound is min(|s|, sqrt(2) |dev s|), as in `update_stress`."""
+    With Hoek-Brown or Mohr-Coulomb (P_HB_M, P_MC_K > 0) the bound is min(|s|, sqrt(2) |dev s|), as in
+    `update_stress`."""
     lam, mu = prm[P_LAMBDA], prm[P_MU]
     tr = h00 + h11 + h22
     s00 = lam * tr + 2.0 * mu * h00
@@ -163,8 +164,8 @@ def elastic_trial(e, h00, h01, h02, h10, h11, h12, h20, h21, h22, prm, kt, kc, d
         tt = kt[e] * prm[P_E] - p
         tc = kc[e] * prm[P_E]
         slow = tt < 0.0 or (2.0 / 3.0) * dev2 > tt * tt
-        if not slow and prm[P_HB_M] > 0.0:
-            # Hoek-Brown's measure is at most min(|s|, sqrt(2) |dev s|) (damage.hoek_brown_stress)
+        if not slow and (prm[P_HB_M] > 0.0 or prm[P_MC_K] > 0.0):
+            # Hoek-Brown's and Mohr-Coulomb's measures are at most sc1 - sc3 <= min(|s|, sqrt(2) |dev s|)
             slow = min(norm2, 2.0 * dev2) > (1.0 - 1e-9) * tc * tc
         elif not slow and norm2 > tc * tc:
             a = prm[P_DP_A]

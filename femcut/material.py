@@ -67,12 +67,19 @@ class Material:
     # with the confinement as sqrt(s3), not linearly. friction_angle_deg still sets the residual friction of
     # crushed rock and a joint-free element's tensile side is Rankine's in both.
     hoek_brown_m: float = 0.0
+    # True: the onset is Mohr-Coulomb's own line s1 = fc + k s3 on s-, k = (1 + sin phi) / (1 - sin phi): the
+    # Drucker-Prager cone's slope in triaxial compression, but, like Hoek-Brown, blind to s2 (the cone is open
+    # in equibiaxial compression for phi > 36.87 deg; this line crushes there at the UCS).
+    mohr_coulomb_onset: bool = False
 
     def __post_init__(self):
         if not 0.0 <= self.strength_cov <= MAX_STRENGTH_COV:
             raise ValueError(f"Material.strength_cov = {self.strength_cov!r} must be in [0, {MAX_STRENGTH_COV}]")
         if not 0.0 <= self.hoek_brown_m <= MAX_HOEK_BROWN_M:
             raise ValueError(f"Material.hoek_brown_m = {self.hoek_brown_m!r} must be in [0, {MAX_HOEK_BROWN_M}]")
+        if self.mohr_coulomb_onset and self.hoek_brown_m > 0.0:
+            raise ValueError(f"Material.mohr_coulomb_onset = True with hoek_brown_m = {self.hoek_brown_m!r}: "
+                             "one shear envelope at a time (hoek_brown_m must be 0)")
 
     @classmethod
     def from_lab(cls, *, density, young, poisson, bts, cohesion, friction_angle_deg,
@@ -128,10 +135,13 @@ class Material:
         out[P_ERODE_T] = 1.0 if self.erode_on_tensile_damage else 0.0
         out[P_CRUSH_P] = 1.0 if self.crushed_keeps_pressure else 0.0
         out[P_HB_M] = self.hoek_brown_m
+        if self.mohr_coulomb_onset:
+            sin_phi = math.sin(math.radians(self.friction_angle_deg))
+            out[P_MC_K] = (1.0 + sin_phi) / (1.0 - sin_phi)
         # P_J_TAN, P_J_COH: the joints mechanism's friction (tan phi_j) and cohesion, set by Simulation.set_joints
         return out
 
 
 (P_LAMBDA, P_MU, P_E, P_FT, P_GF, P_DP_A, P_FC, P_GC, P_DCRIT, P_STRAIN_LIMIT, P_CRACK_D, P_ELASTIC,
- P_ERODE_T, P_CRUSH_P, P_J_TAN, P_J_COH, P_HB_M) = range(17)
-N_PARAMS = 17
+ P_ERODE_T, P_CRUSH_P, P_J_TAN, P_J_COH, P_HB_M, P_MC_K) = range(18)
+N_PARAMS = 18

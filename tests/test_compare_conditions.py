@@ -202,10 +202,11 @@ def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
                       r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]")
 
 
-def test_fem_shear_envelope_sets_the_layers_hoek_brown_m_in_femcuts_calibration(study, tmp_path):
+def test_fem_shear_envelope_reaches_femcuts_calibration(study, tmp_path):
     """[model] fem_shear_envelope = "hoek_brown" gives femcut's calibration start the layer's m = UCS/BTS -
     BTS/UCS (b: 21.35 / 4.13 MPa, m = 4.976), not demcut's, apart in the calibration key; the calibrated material
-    carries it into the runs. Another name is refused by name."""
+    carries it into the runs. "mohr_coulomb" switches Material.mohr_coulomb_onset on the same way. Another name
+    is refused by name."""
     import dataclasses
     import demcut
     import femcut
@@ -222,6 +223,11 @@ def test_fem_shear_envelope_sets_the_layers_hoek_brown_m_in_femcuts_calibration(
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
     calibrated = dataclasses.replace(start, tensile_strength=4.0e6)
     assert runner.run_material(model, "fem", calibrated).hoek_brown_m == start.hoek_brown_m
+    mohr = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                         "fem_shear_envelope": "mohr_coulomb"}})
+    mc_start = runner.calibration_inputs(mohr, "b", femcut, "smoke")[2]
+    assert mc_start.mohr_coulomb_onset and mc_start.hoek_brown_m == 0.0
+    assert runner.run_material(mohr, "fem", dataclasses.replace(mc_start, tensile_strength=4.0e6)).mohr_coulomb_onset
     _refused_in_model(tmp_path, 'fem_shear_envelope = "mohr"', r"model.fem_shear_envelope.*mohr")
 
 

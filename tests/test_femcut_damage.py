@@ -133,6 +133,30 @@ def test_hoek_brown_onset_is_on_its_envelope(rock, confining_mpa):
         assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
 
 
+@pytest.mark.parametrize("confining_mpa", [0.0, 2.0, 5.0, 10.0, 40.0])
+def test_mohr_coulomb_onset_is_on_its_line(rock, confining_mpa):
+    """Material.mohr_coulomb_onset: in triaxial compression the shear damage starts at s1 = fc + k s3, k =
+    (1 + sin phi) / (1 - sin phi), where the Drucker-Prager cone starts it too (the cone is fitted to this
+    meridian)."""
+    import dataclasses
+    k = (1 + np.sin(np.radians(42.52))) / (1 - np.sin(np.radians(42.52)))
+    fc, s3 = rock.compressive_strength, confining_mpa * 1e6
+    for law in (dataclasses.replace(rock, mohr_coulomb_onset=True), rock):
+        prm = law.kernel_params()
+        for f in (0.99, 1.01):
+            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
+            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+            s1 = s3 + f * (fc + (k - 1) * s3)
+            _update(_principal_strain(law, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+            assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
+
+
+def test_one_shear_envelope_at_a_time(rock):
+    import dataclasses
+    with pytest.raises(ValueError, match="mohr_coulomb_onset = True with hoek_brown_m = 4.98"):
+        dataclasses.replace(rock, mohr_coulomb_onset=True, hoek_brown_m=4.98)
+
+
 def test_hoek_brown_envelope_lies_below_drucker_prager_under_high_confinement(rock):
     """The two envelopes share the UCS; with layer b's m and phi, Hoek-Brown's curve is the weaker at 40 MPa
     confinement (the point of the law: its strength grows as sqrt(s3), Mohr-Coulomb's linearly)."""
@@ -159,13 +183,14 @@ def _trial(h, prm, kt, kc, dmt, dmc):
                          prm, kt, kc, dmt, dmc)[0]
 
 
-@pytest.mark.parametrize("hoek_brown_m", [0.0, 4.98, 17.8])
-def test_fast_path_never_skips_a_state_whose_damage_would_grow(rock, hoek_brown_m):
+@pytest.mark.parametrize("envelope", [{}, {"hoek_brown_m": 4.98}, {"hoek_brown_m": 17.8},
+                                      {"mohr_coulomb_onset": True}])
+def test_fast_path_never_skips_a_state_whose_damage_would_grow(rock, envelope):
     """explicit.elastic_trial takes an undamaged element past the damage update only when its bounds say the
     update changes nothing: 20000 random small strains (some triaxial, some sheared) near the onset, for both
     envelopes; in every state it lets through, update_stress leaves both histories and damages as they were."""
     import dataclasses
-    law = dataclasses.replace(rock, hoek_brown_m=hoek_brown_m)
+    law = dataclasses.replace(rock, **envelope)
     prm, rng = law.kernel_params(), np.random.default_rng(7)
     e0 = law.compressive_strength / law.young
     skipped = 0
@@ -184,16 +209,17 @@ def test_fast_path_never_skips_a_state_whose_damage_would_grow(rock, hoek_brown_
     assert skipped > 2000    # the fast path is taken, so the check means something
 
 
-def test_equibiaxial_compression_crushes_with_hoek_brown_at_the_ucs_and_never_with_drucker_prager(rock):
+def test_equibiaxial_compression_crushes_with_hoek_brown_or_mohr_coulomb_at_the_ucs_never_with_the_cone(rock):
     """Plane-stress equibiaxial compression (-p, -p, 0), the state under a Brazilian platen or at a free face
     beside the pick. The Drucker-Prager cone fitted to Mohr-Coulomb's compressive meridian is open there when
     a > 1 / (2 sqrt(3)), i.e. phi > 36.87 deg (layer b: 42.52 deg, a = 0.336): its measure falls as p grows,
-    and no p crushes the rock. Hoek-Brown (and Mohr-Coulomb) ignore s2: the onset is the UCS."""
+    and no p crushes the rock. Hoek-Brown and Mohr-Coulomb ignore s2: the onset is the UCS."""
     import dataclasses
     a, _ = rock.drucker_prager
     assert a > 1 / (2 * np.sqrt(3))
     fc = rock.compressive_strength
-    for law, onset in ((rock, None), (dataclasses.replace(rock, hoek_brown_m=4.98), fc)):
+    for law, onset in ((rock, None), (dataclasses.replace(rock, hoek_brown_m=4.98), fc),
+                       (dataclasses.replace(rock, mohr_coulomb_onset=True), fc)):
         prm = law.kernel_params()
         for f in (0.99, 1.01, 10.0):
             p = f * fc
