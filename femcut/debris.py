@@ -65,8 +65,7 @@ def pairs(position: np.ndarray, node_live: np.ndarray, radius: np.ndarray, margi
     touching, searched within twice the largest debris radius: a live node with a larger sphere (outside the
     fine zone, where no rock erodes) is found only once the centres are that close. Searching out to the
     largest live sphere near the debris was tried and undone: on a graded mesh that reaches the coarse
-    elements' few mm, and a coarse indentation with the tip zone then ran over 15 min at 3.4 GB, in numpy
-    indexing (most likely the pair lists; not profiled further). Each pair's rest overlap and tangential spring displacement (P, 3). Both are carried over
+    elements' few mm. Each pair's rest overlap and tangential spring displacement (P, 3) are carried over
     from `old` = (pairs, rest, shear) for a pair listed before; a new pair's rest overlap is the overlap it
     is first listed with (zero for a pair that closes in from a gap), its tangential displacement zero."""
     debris = np.nonzero(node_live >= DEBRIS)[0]
@@ -76,13 +75,13 @@ def pairs(position: np.ndarray, node_live: np.ndarray, radius: np.ndarray, margi
     lo = position[debris].min(axis=0) - reach
     hi = position[debris].max(axis=0) + reach
     near = np.nonzero((node_live > 0) & np.all((position >= lo) & (position <= hi), axis=1))[0]
-    tree = cKDTree(position[near])
-    found = tree.query_pairs(reach, output_type="ndarray")
+    # searched from the debris only: all pairs among the nodes in the debris' box would be mostly live-live
+    # pairs of the fine tip zone, found and then thrown away
+    found = cKDTree(position[debris]).sparse_distance_matrix(cKDTree(position[near]), reach, output_type="ndarray")
     if found.size == 0:
         return no_pairs()
-    p = np.sort(near[found], axis=1)
-    keep = (node_live[p[:, 0]] >= DEBRIS) | (node_live[p[:, 1]] >= DEBRIS)
-    p = p[keep]
+    p = np.sort(np.stack([debris[found["i"]], near[found["j"]]], axis=1), axis=1)
+    p = np.unique(p[p[:, 0] != p[:, 1]], axis=0)      # a debris-debris pair is found from both ends
     gap = np.linalg.norm(position[p[:, 0]] - position[p[:, 1]], axis=1) - radius[p[:, 0]] - radius[p[:, 1]]
     inside = gap < margin
     p, rest = np.ascontiguousarray(p[inside]).astype(np.int64), np.maximum(-gap[inside], 0.0)

@@ -175,13 +175,16 @@ class Simulation:
     def _debris_pairs(self, dt, n_steps):
         """The debris pairs for the next chunk: within a margin of touching that covers what the fastest
         debris node can close in the chunk, at least a fifth of the smallest radius, at most the largest
-        radius (a faster node is in flight, and misses the contacts it would reach)."""
+        debris radius (a faster node is in flight, and misses the contacts it would reach). Capped at the
+        largest live radius instead, one fast debris node in the 0.25 mm tip zone set a margin of the coarse
+        mesh's few mm, and the search found millions of pairs (a coarse indentation of b ran 20 min at 3.7 GB
+        in it without finishing)."""
         if self.debris_friction < 0.0 or not np.any(self.node_live >= debris_.DEBRIS):
             return debris_.no_pairs()
         on = self.node_live >= debris_.DEBRIS
         r = self.radius[self.node_live > 0]
         closing = 2.0 * float(np.sqrt((self.v[on] ** 2).sum(axis=1)).max()) * dt * n_steps
-        margin = min(max(closing, 0.2 * r.min()), r.max())
+        margin = min(max(closing, 0.2 * r.min()), self.radius[on].max())
         return debris_.pairs(self.x_ref + self.u, self.node_live, self.radius, margin,
                              (self.pairs, self.rest, self.shear))
 

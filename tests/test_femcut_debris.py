@@ -80,6 +80,28 @@ def test_pairs_need_a_debris_node_and_keep_their_rest_overlap():
     assert pairs(x, np.array([1, 1, 1, 1], np.int32), r, 1e-3)[0].shape == (0, 2)
 
 
+def test_pairs_are_every_close_pair_with_a_debris_node():
+    """The search from the debris nodes finds the same pairs as brute force: every pair (i < j, one of them
+    debris, both in the rock) whose spheres are within the margin, within twice the largest debris radius;
+    a debris-debris pair once; dead nodes (0) never."""
+    rng = np.random.default_rng(3)
+    n = 400
+    x = rng.uniform(0.0, 6e-3, size=(n, 3))
+    live = rng.choice(np.array([0, 1, DEBRIS], np.int32), size=n, p=[0.1, 0.6, 0.3])
+    r = rng.uniform(0.1e-3, 0.4e-3, size=n)
+    margin = 0.05e-3
+    p, rest, _ = pairs(x, live, r, margin)
+    reach = 2.0 * r[live >= DEBRIS].max() + margin
+    i, j = np.triu_indices(n, 1)
+    dist = np.linalg.norm(x[i] - x[j], axis=1)
+    gap = dist - r[i] - r[j]
+    one_debris = (live[i] >= DEBRIS) | (live[j] >= DEBRIS)
+    want = one_debris & (live[i] > 0) & (live[j] > 0) & (dist <= reach) & (gap < margin)
+    assert p.tolist() == np.stack([i[want], j[want]], axis=1).tolist()
+    np.testing.assert_allclose(rest, np.maximum(-gap[want], 0.0))
+    assert want.sum() > 50
+
+
 @pytest.mark.parametrize("cls", [IndentationSetup, LinearCutSetup])
 @pytest.mark.parametrize("bad", [-0.1, 2.5, math.nan, "0.5", True])
 def test_a_bad_debris_friction_is_refused_by_name(cls, bad):
