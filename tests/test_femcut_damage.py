@@ -111,6 +111,16 @@ def test_uniaxial_compression_onset_is_mohr_coulomb_ucs(rock):
         assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
 
 
+def _shear_damage_starts(law, eps):
+    """Whether a fresh element of `law` (histories at the onsets) takes shear damage, and no tensile damage,
+    in one update to strain eps."""
+    kt, kc = np.array([law.tensile_strength / law.young]), np.array([law.compressive_strength / law.young])
+    dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
+    _update(eps, law.kernel_params(), np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
+    assert dt[0] == 0.0
+    return dc[0] > 0
+
+
 def _principal_strain(rock, s1, s3):
     """Strain (tensor shear) of the principal stresses (s1, s3, s3) in Pa, compression negative."""
     nu, young = rock.poisson, rock.young
@@ -123,14 +133,11 @@ def test_hoek_brown_onset_is_on_its_envelope(rock, confining_mpa):
     fc + 1), fc the same UCS as the Drucker-Prager law's (layer b's m = UCS/BTS - BTS/UCS = 4.98)."""
     import dataclasses
     hb = dataclasses.replace(rock, hoek_brown_m=21.35 / 4.13 - 4.13 / 21.35)
-    prm, fc, s3 = hb.kernel_params(), hb.compressive_strength, confining_mpa * 1e6
+    fc, s3 = hb.compressive_strength, confining_mpa * 1e6
     envelope = s3 + fc * np.sqrt(hb.hoek_brown_m * s3 / fc + 1.0)
     for f in (0.99, 1.01):
-        kt, kc = np.array([hb.tensile_strength / hb.young]), np.array([fc / hb.young])
-        dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
         s1 = s3 + f * (envelope - s3)   # 1 % of the deviator either side of the envelope
-        _update(_principal_strain(hb, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
-        assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
+        assert _shear_damage_starts(hb, _principal_strain(hb, -s1, -s3)) == (f > 1)
 
 
 @pytest.mark.parametrize("confining_mpa", [0.0, 2.0, 5.0, 10.0, 40.0])
@@ -142,13 +149,9 @@ def test_mohr_coulomb_onset_is_on_its_line(rock, confining_mpa):
     k = (1 + np.sin(np.radians(42.52))) / (1 - np.sin(np.radians(42.52)))
     fc, s3 = rock.compressive_strength, confining_mpa * 1e6
     for law in (dataclasses.replace(rock, mohr_coulomb_onset=True), rock):
-        prm = law.kernel_params()
         for f in (0.99, 1.01):
-            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
-            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
             s1 = s3 + f * (fc + (k - 1) * s3)
-            _update(_principal_strain(law, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
-            assert (dc[0] > 0) == (f > 1) and dt[0] == 0.0
+            assert _shear_damage_starts(law, _principal_strain(law, -s1, -s3)) == (f > 1)
 
 
 def test_one_shear_envelope_at_a_time(rock):
@@ -166,12 +169,8 @@ def test_hoek_brown_envelope_lies_below_drucker_prager_under_high_confinement(ro
     k = (1 + np.sin(np.radians(42.52))) / (1 - np.sin(np.radians(42.52)))
     dp_onset, hb_onset = [], []
     for law, out in ((rock, dp_onset), (hb, hb_onset)):
-        prm = law.kernel_params()
         for s1 in np.linspace(s3, s3 + k * 60e6, 601):
-            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
-            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
-            _update(_principal_strain(law, -s1, -s3), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
-            if dc[0] > 0:
+            if _shear_damage_starts(law, _principal_strain(law, -s1, -s3)):
                 out.append(s1)
                 break
     assert hb_onset[0] < 0.8 * dp_onset[0]
@@ -220,11 +219,7 @@ def test_equibiaxial_compression_crushes_with_hoek_brown_or_mohr_coulomb_at_the_
     fc = rock.compressive_strength
     for law, onset in ((rock, None), (dataclasses.replace(rock, hoek_brown_m=4.98), fc),
                        (dataclasses.replace(rock, mohr_coulomb_onset=True), fc)):
-        prm = law.kernel_params()
         for f in (0.99, 1.01, 10.0):
             p = f * fc
-            kt, kc = np.array([law.tensile_strength / law.young]), np.array([fc / law.young])
-            dt, dc, crack = np.zeros(1), np.zeros(1), np.zeros(1, np.int8)
             e_in, e_out = -p * (1 - law.poisson) / law.young, 2 * law.poisson * p / law.young
-            _update((e_in, e_in, e_out, 0.0, 0.0, 0.0), prm, np.array([[1e-3, 1.0]]), kt, kc, dt, dc, crack)
-            assert (dc[0] > 0) == (onset is not None and p > onset)
+            assert _shear_damage_starts(law, (e_in, e_in, e_out, 0.0, 0.0, 0.0)) == (onset is not None and p > onset)
