@@ -179,9 +179,9 @@ class Simulation:
         largest live radius instead, one fast debris node in the 0.25 mm tip zone set a margin of the coarse
         mesh's few mm, and the search found millions of pairs (a coarse indentation of b ran 20 min at 3.7 GB
         in it without finishing)."""
-        if self.debris_friction < 0.0 or not np.any(self.node_live >= debris_.DEBRIS):
-            return debris_.no_pairs()
         on = self.node_live >= debris_.DEBRIS
+        if self.debris_friction < 0.0 or not on.any():
+            return debris_.no_pairs()
         r = self.radius[self.node_live > 0]
         closing = 2.0 * float(np.sqrt((self.v[on] ** 2).sum(axis=1)).max()) * dt * n_steps
         margin = min(max(closing, 0.2 * r.min()), self.radius[on].max())
@@ -259,9 +259,7 @@ class Simulation:
             self.fragment_id[new] = frag[new] + base
             self.alive[new] = 0
             self.cause[new] = 4
-            # elements crushed in place are in the cut volume already (explicit.COUNTED): not twice
-            counted = (self.crack[new] & ex.COUNTED) != 0
-            piece_volumes = np.bincount(frag[new], weights=np.where(counted, 0.0, self.disc.vol[new]))
+            piece_volumes = self._volumes_by_piece(frag[new], new)
             self.fragment_volume += float(piece_volumes.sum())
             self.chip_volume += float(piece_volumes[piece_volumes >= self.min_chip_volume].sum())
             self.node_live[:] = np.bincount(self.disc.conn[self.alive == 1].ravel(),
@@ -275,9 +273,14 @@ class Simulation:
         gone = self.fragment_id >= 0
         if not gone.any():
             return np.zeros(0)
-        counted = (self.crack[gone] & ex.COUNTED) != 0
-        v = np.bincount(self.fragment_id[gone], weights=np.where(counted, 0.0, self.disc.vol[gone]))
+        v = self._volumes_by_piece(self.fragment_id[gone], gone)
         return v[np.bincount(self.fragment_id[gone]) > 0]
+
+    def _volumes_by_piece(self, piece, elements):
+        """Volume per piece index of the given elements (a mask); elements crushed in place are in the cut
+        volume already (explicit.COUNTED) and count nothing here, so that no volume is counted twice."""
+        counted = (self.crack[elements] & ex.COUNTED) != 0
+        return np.bincount(piece, weights=np.where(counted, 0.0, self.disc.vol[elements]))
 
     def open_joints(self) -> np.ndarray:
         """Joint elements that are open and gape: their strain across the plane, n . eps . n, has passed the
