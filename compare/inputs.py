@@ -224,6 +224,15 @@ MODEL_FIELDS = {
                                 "calibration start's (Table 5's 20 deg; default), or fitted with a virtual triaxial to "
                                 "the layer's friction angle, a fourth calibration target beside UCS, BTS and E",
                                 to="compare.calibration_inputs"),
+    "dem_local_damping": Number(0.0, 0.99, required=False, meaning="demcut's Cundall local damping in the "
+                                "indentation and the linear cut (IndentationSetup / LinearCutSetup.local_damping); "
+                                "absent: 0.7, the reference study's (PFC3D's default). The calibration's virtual "
+                                "tests keep their own", to="compare.build_inputs"),
+    "dem_contact_damping": Number(0.0, 0.2, required=False, meaning="demcut's normal dashpot at bonds and grain "
+                                  "contacts in the indentation and the linear cut, a ratio of critical damping "
+                                  "(IndentationSetup / LinearCutSetup.contact_damping; a lone pair then rebounds "
+                                  "with restitution 0.73 at 0.1, 0.53 at 0.2); absent: 0, none",
+                                  to="compare.build_inputs"),
     "fem_brazilian_strip_deg": Number(0.0, 45.0, low_open=True, required=False, unit="deg", meaning="half-angle of "
                                       "the arc over which femcut's virtual Brazilian disc is loaded, in its "
                                       "calibration and in `rockcut lab`; absent: 6 deg. A narrow strip makes the "

@@ -365,6 +365,10 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=No
     debris = _model(study).get("fem_debris_friction")
     if method == "fem" and debris is not None:
         kwargs["debris_friction"] = float(debris)
+    for key, field in (("dem_local_damping", "local_damping"), ("dem_contact_damping", "contact_damping")):
+        value = _model(study).get(key)
+        if method == "dem" and value is not None:
+            kwargs[field] = float(value)
     setup = cls(**kwargs, seed=seed)
     return pick, setup, cfg
 

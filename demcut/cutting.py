@@ -58,10 +58,10 @@ def _flat(pick, mechs):
 
 
 def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_safety, packing=None, mechs=None,
-           frame_shift=(0.0, 0.0, 0.0)):
+           frame_shift=(0.0, 0.0, 0.0), contact_damping=0.0):
     pk = packing if packing is not None else get_packing(spec)
     sim = Simulation(pk.pos, pk.radius, material.density * mass_scaling,
-                     material_par(material, damping=damping, elastic=elastic))
+                     material_par(material, damping=damping, elastic=elastic, contact_damping=contact_damping))
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=material.bond_range, tensile=material.bond_tensile_strength,
              cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng)
@@ -244,7 +244,8 @@ def run_linear_cut(material, pick, setup, *, mechanisms=(), out_dir=None, progre
                        zone_lo=(0.0, yc - hw, Lz - zd), zone_hi=(min(Lx, setup.travel + 8e-3), yc + hw, Lz),
                        grade_factor=setup.grade_factor, grade_length=setup.grade_length)
     sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
-                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, mechs=mechs)
+                     mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, mechs=mechs,
+                     contact_damping=setup.contact_damping)
     base = (sim.pos[:, 2] - sim.rad) < 0.3 * sim.rad
     _fix_layer(sim, base)
     confine = _confine(sim, mechs, ~base, _resuming(out_dir, resume))
@@ -323,7 +324,7 @@ def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progr
     shift = (0.0, 0.5 * (SY - Ry), SZ - Rz)
     sim, pk = _build(material, pick, spec, damping=setup.local_damping, elastic=elastic, seed=setup.seed,
                      mass_scaling=setup.mass_scaling, dt_safety=setup.dt_safety, packing=crop, mechs=mechs,
-                     frame_shift=shift)
+                     frame_shift=shift, contact_damping=setup.contact_damping)
     x, r = sim.pos, sim.rad
     base = (x[:, 2] - r) < 0.3 * r if Rz >= Pz else x[:, 2] - r < 0.5 * r.max()
     held = base.copy()

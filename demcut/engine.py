@@ -43,7 +43,7 @@ def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin, particl
     done = 0
     for s in range(nsteps):
         step = step0 + s
-        nt, ns, fr, eb = interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt)
+        nt, ns, fr, eb, dv = interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, step, dt)
         pw, pfr = wall_forces(pos, vel, angvel, rad, fbuf, plane_pt, plane_n, plane_v, plane_force,
                               pick_on, pick_c, pick_a, pick_v, pick_geom, pick_fs, pick_force,
                               Ec, kratio, dt)
@@ -59,7 +59,7 @@ def advance(interaction_forces, integrate, nsteps, step0, dt, par, skin, particl
             pick_force_sum[c] += pick_force[c]
         acc[0] += pw * dt
         acc[1] += prw
-        acc[2] += dmp
+        acc[2] += dmp + dv
         acc[3] += fr + pfr
         acc[4] += eb
         acc[5] += nt
@@ -329,8 +329,9 @@ class Simulation:
         self.pos_build = self.pos.copy()
 
 
-def material_par(mat, *, damping, elastic=False):
-    """Law-parameter vector of the parallel-bond model from a Material."""
+def material_par(mat, *, damping, elastic=False, contact_damping=0.0):
+    """Law-parameter vector of the parallel-bond model from a Material, with the run's local damping and the
+    grains' normal dashpot (mechanisms/contact_damping.py)."""
     p = np.zeros(NPAR)
     p[laws.LAW] = laws.LAW_PARALLEL_BOND
     p[laws.EC] = mat.contact_modulus
@@ -345,4 +346,5 @@ def material_par(mat, *, damping, elastic=False):
     p[laws.MU_J] = 0.0          # joint friction: set by mechanisms/joints.py when joints are on
     rolling.check(mat.rolling_resistance)
     p[laws.MU_R] = mat.rolling_resistance
+    p[laws.ZETA] = contact_damping
     return p

@@ -16,12 +16,14 @@ from numba import njit, prange
 from .twins import serial_and_parallel
 from .mechanisms.softening import failure_index, ductility, damage_at
 from .mechanisms.rolling import rolling_stiffness, rolling_moment, rolling_energy
+from .mechanisms.contact_damping import dashpot
 
 # indices into the law-parameter vector `par`
 # GF: the bonds' fracture energy per unit bond area (mechanisms/softening.py), 0 for brittle bonds
 # MU_R: the contacts' rolling resistance mu_r (mechanisms/rolling.py), 0 for none
-LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ, GF, MU_R = range(16)
-NPAR = 16
+# ZETA: the grains' normal dashpot, a ratio of critical damping (mechanisms/contact_damping.py), 0 for none
+LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, NJZ, GF, MU_R, ZETA = range(17)
+NPAR = 17
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
 INTACT, BROKEN, CONTACT = 0, 1, 2
@@ -47,11 +49,12 @@ def _bond_energy(Fn, smag, bmag, tw, knb, ksb, A, I, J):
     return wt, wn
 
 
-def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt):
+def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, step, dt):
     """Evaluate all interactions for one step, adding forces and torques into fbuf[t] for the
     interactions of chunk t (chunks[t] = bond range lo, hi, contact range lo, hi). inter: the
     interaction arrays in the order of Simulation.INTER. Returns (tensile breaks, shear breaks,
-    friction dissipation, energy released by breaking and softening bonds)."""
+    friction dissipation, energy released by breaking and softening bonds, energy the grains' dashpots
+    dissipated)."""
     ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage = inter
     law = int(par[LAW])
     Ec = par[EC]
@@ -65,10 +68,12 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
     muj = par[MU_J]
     gf = par[GF]
     mu_r = par[MU_R]
+    zeta = par[ZETA]
     n_t = 0
     n_s = 0
     fric = 0.0
     e_break = 0.0
+    e_visc = 0.0
     for t in prange(len(chunks)):
         for part in range(2):
             # unsigned indices: numba wraps negative indices, so with a signed index of unknown sign every
@@ -232,6 +237,10 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                         mb[k, 0] = bx; mb[k, 1] = by; mb[k, 2] = bz
                         mt[k] = tw
                         mx = keep * (bx + tw * nx); my = keep * (by + tw * ny); mz = keep * (bz + tw * nz)
+                        if zeta > 0.0:
+                            fd, pw = dashpot(zeta, knb * A, mass[i], mass[j], rvn, -1.0)
+                            fnx += fd * nx; fny += fd * ny; fnz += fd * nz
+                            e_visc += pw * dt
                     else:
                         wt, wn = _bond_energy(Fn, smag, bmag, tw, knb, ksb, A, I, J)
                         # what the bond still stores is released (its softening took the rest already)
@@ -309,6 +318,10 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                             sc = fmax / smag
                             sx *= sc; sy *= sc; sz *= sc
                         fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
+                        if zeta > 0.0 and law == LAW_PARALLEL_BOND:
+                            fd, pw = dashpot(zeta, kn, mass[i], mass[j], rvn, Fc)
+                            fnx += fd * nx; fny += fd * ny; fnz += fd * nz
+                            e_visc += pw * dt
                         if mu_r > 0.0 and law == LAW_PARALLEL_BOND and not joint:
                             kr, rr = rolling_stiffness(kn, ri, rj, mu_r)
                             mx, my, mz, lost = rolling_moment(
@@ -329,7 +342,7 @@ def interaction_forces(pos, vel, angvel, rad, inter, fbuf, chunks, par, step, dt
                 fbuf[t, i, 3] += li * q0 + mx; fbuf[t, i, 4] += li * q1 + my; fbuf[t, i, 5] += li * q2 + mz
                 fbuf[t, j, 0] -= fx; fbuf[t, j, 1] -= fy; fbuf[t, j, 2] -= fz
                 fbuf[t, j, 3] += lj * q0 - mx; fbuf[t, j, 4] += lj * q1 - my; fbuf[t, j, 5] += lj * q2 - mz
-    return n_t, n_s, fric, e_break
+    return n_t, n_s, fric, e_break, e_visc
 
 
 @njit(cache=True)

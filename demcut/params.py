@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .mechanisms import contact_damping as _contact_damping
+
 
 @dataclass(frozen=True)
 class Material:
@@ -62,6 +64,8 @@ class IndentationSetup:
     pack_region: tuple | None = (0.040, 0.040, 0.032)
     seed: int = 0
     local_damping: float = 0.7         # Cundall local damping (PFC3D default, the paper's code)
+    # the grains' normal dashpot, a ratio of critical damping in [0, 0.2] (mechanisms/contact_damping.py)
+    contact_damping: float = 0.0
     grade_factor: float = 2.0          # particles grow to this multiple of the zone size away from it
     grade_length: float = 6e-3         # distance over which they grow
     mass_scaling: float = 1.0          # density multiplier (dt grows by its square root)
@@ -79,6 +83,9 @@ class IndentationSetup:
     drop_fraction: float = 0.3
     after_chip: float = 0.2e-3
 
+    def __post_init__(self):
+        _contact_damping.check(type(self).__name__, self.contact_damping)
+
 
 @dataclass(frozen=True)
 class LinearCutSetup:
@@ -89,6 +96,7 @@ class LinearCutSetup:
     resolution: float = 2e-3
     seed: int = 0
     local_damping: float = 0.7
+    contact_damping: float = 0.0       # as IndentationSetup.contact_damping
     grade_factor: float = 2.0
     grade_length: float = 6e-3
     zone_half_width: float = 6e-3      # fine zone: |y - y_pick| < this, z > top - zone_depth
@@ -97,3 +105,6 @@ class LinearCutSetup:
     dt_safety: float = 0.7           # fraction of the stable step's bound (timestep.py)
     record_every: int = 200
     vtk_snapshots: int = 4
+
+    def __post_init__(self):
+        _contact_damping.check(type(self).__name__, self.contact_damping)

@@ -267,6 +267,31 @@ def test_fem_debris_friction_reaches_femcuts_setups_and_not_demcuts(study, tmp_p
                       r"field 'model.fem_debris_friction' = 2.5: out of range.*\[0, 2\]")
 
 
+def test_dem_damping_reaches_demcuts_setups_and_not_femcuts(study, tmp_path):
+    """[model] dem_local_damping and dem_contact_damping reach demcut's two set-ups (absent: 0.7 and 0), not
+    femcut's, change the run's key, and a value out of range is refused by name before any work."""
+    import dataclasses
+    import demcut
+    import femcut
+    model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                          "dem_local_damping": 0.1,
+                                                                          "dem_contact_damping": 0.15}})
+    for test in ("indentation", "linear_cut"):
+        damped = runner.build_inputs(model, demcut, test, "smoke", method="dem")[1]
+        plain = runner.build_inputs(study, demcut, test, "smoke", method="dem")[1]
+        assert (damped.local_damping, damped.contact_damping) == (0.1, 0.15)
+        assert (plain.local_damping, plain.contact_damping) == (0.7, 0.0)
+        fem_setup = runner.build_inputs(model, femcut, test, "smoke", method="fem")[1]
+        assert "contact_damping" not in {f.name for f in dataclasses.fields(fem_setup)}
+        assert fem_setup == runner.build_inputs(study, femcut, test, "smoke", method="fem")[1]
+    assert runner.run_key(model, "b", "dem", "indentation", "smoke") != runner.run_key(study, "b", "dem",
+                                                                                        "indentation", "smoke")
+    _refused_in_model(tmp_path / "zeta", "dem_contact_damping = 0.3",
+                      r"field 'model.dem_contact_damping' = 0.3: out of range.*\[0, 0.2\]")
+    _refused_in_model(tmp_path / "alpha", "dem_local_damping = 1.0",
+                      r"field 'model.dem_local_damping' = 1(.0)?: out of range.*\[0, 0.99\]")
+
+
 def test_calibration_cache_key_covers_the_resolution(study, fake, tmp_path):
     """Changing fidelity.smoke.resolution_mm used to reuse the calibration made at the old resolution."""
     import dataclasses

@@ -33,7 +33,7 @@ def _kernel_step(sim):
     """One evaluation of the interaction kernel; returns (force on 0, torque on 0, torque on 1)."""
     particles, inter, _, _ = sim.packed()
     sim.fbuf[:] = 0.0
-    laws.interaction_forces_serial(sim.pos, sim.vel, sim.angvel, sim.rad, inter, sim.fbuf, sim.chunks, sim.par, 0,
+    laws.interaction_forces_serial(sim.pos, sim.vel, sim.angvel, sim.rad, sim.mass, inter, sim.fbuf, sim.chunks, sim.par, 0,
                                    sim.dt)
     f = sim.fbuf.sum(axis=0)
     return f[0, :3].copy(), f[0, 3:].copy(), f[1, 3:].copy()
@@ -74,7 +74,7 @@ def test_rolling_dissipation_is_what_the_spring_gives_up_at_the_cap():
     for _ in range(3000):
         particles, inter, _, _ = sim.packed()
         sim.fbuf[:] = 0.0
-        lost += laws.interaction_forces_serial(sim.pos, sim.vel, sim.angvel, sim.rad, inter, sim.fbuf, sim.chunks,
+        lost += laws.interaction_forces_serial(sim.pos, sim.vel, sim.angvel, sim.rad, sim.mass, inter, sim.fbuf, sim.chunks,
                                                sim.par, 0, sim.dt)[2]
     kr = 2.25 * kn * mu_r ** 2 * (R / 2) ** 2
     # at a constant cap the spring gives up what each step's increment puts in above it: the cap x the angle
