@@ -72,8 +72,10 @@ def test_energy_account_closes_with_the_dashpot():
 
 @pytest.mark.parametrize("zeta", [0.1, 0.2])
 def test_colliding_pair_rebounds_slower_and_never_pulls(zeta):
-    """Two grains that meet and part: the dashpot never turns the contact's force into a pull (the rebound
-    speed is at most the capped bound) and the restitution lies between the uncapped oscillator's and 1."""
+    """Two grains that meet and part: the dashpot never turns the contact's force into a pull, and the
+    restitution is the damped oscillator's, exp(-pi zeta / sqrt(1 - zeta^2)), raised a little by the cap, which
+    stops the dashpot from holding the pair back at the end of the contact (measured 0.744 and 0.572 against
+    0.729 and 0.527; without the dashpot it would be 1)."""
     sim = _pair(zeta, bonded=False, gap=1e-6, speed=-0.1)
     pulls = 0
     for _ in range(20000):
@@ -84,7 +86,7 @@ def test_colliding_pair_rebounds_slower_and_never_pulls(zeta):
             break
     e = (sim.vel[1, 0] - sim.vel[0, 0]) / 0.1
     assert pulls == 0
-    assert restitution(zeta) - 0.02 < e < 1.0
+    assert restitution(zeta) - 0.01 < e < restitution(zeta) + 0.06
 
 
 def test_no_dashpot_changes_nothing():
