@@ -68,7 +68,7 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
     muj = par[MU_J]
     gf = par[GF]
     mu_r = par[MU_R]
-    zeta = par[ZETA]
+    damping_ratio = par[ZETA]
     n_t = 0
     n_s = 0
     fric = 0.0
@@ -237,8 +237,8 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                         mb[k, 0] = bx; mb[k, 1] = by; mb[k, 2] = bz
                         mt[k] = tw
                         mx = keep * (bx + tw * nx); my = keep * (by + tw * ny); mz = keep * (bz + tw * nz)
-                        if zeta > 0.0:
-                            fd, pw = dashpot(zeta, knb * A, mass[i], mass[j], rvn, -1.0)
+                        if damping_ratio > 0.0:
+                            fd, pw = dashpot(damping_ratio, knb * A, mass[i], mass[j], rvn, -1.0)
                             fnx += fd * nx; fny += fd * ny; fnz += fd * nz
                             e_visc += pw * dt
                     else:
@@ -318,8 +318,8 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                             sc = fmax / smag
                             sx *= sc; sy *= sc; sz *= sc
                         fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
-                        if zeta > 0.0 and law == LAW_PARALLEL_BOND:
-                            fd, pw = dashpot(zeta, kn, mass[i], mass[j], rvn, Fc)
+                        if damping_ratio > 0.0 and law == LAW_PARALLEL_BOND:
+                            fd, pw = dashpot(damping_ratio, kn, mass[i], mass[j], rvn, Fc)
                             fnx += fd * nx; fny += fd * ny; fnz += fd * nz
                             e_visc += pw * dt
                         if mu_r > 0.0 and law == LAW_PARALLEL_BOND and not joint:
