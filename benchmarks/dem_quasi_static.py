@@ -2,9 +2,10 @@
 the grains' normal dashpot (mechanisms/contact_damping.py), on compare's calibration and set-ups.
 
     .venv/bin/python benchmarks/dem_quasi_static.py [layers, default b] [alpha:zeta,..., default 0.7:0,0.1:0,0.1:0.1]
-        [seeds, default 0] [--cut] [--velocity=M_S] [--fidelity=F]
+        [seeds, default 0] [--cut] [--cut-only] [--velocity=M_S] [--fidelity=F]
 
-Each alpha:zeta pair is one run of the indentation (and with --cut of the linear cut) per layer and seed: alpha
+Each alpha:zeta pair is one run of the indentation (and with --cut of the linear cut; --cut-only runs only the
+linear cut) per layer and seed: alpha
 the local damping, zeta the dashpot's ratio of critical damping. Every seed's run uses the layer's seed-0
 calibration (its virtual tests keep their own damping) on the seed's own packing: one rock, several specimens,
 so that the damping settings are compared on the same specimens. Prints one line a run: F-max (compare's rule) or the cut's F-bar-max and mean
@@ -56,7 +57,8 @@ def main(argv):
     layers = (args[0] if args else "b").split(",")
     pairs = [tuple(float(x) for x in p.split(":")) for p in (args[1] if len(args) > 1 else "0.7:0,0.1:0,0.1:0.1").split(",")]
     seeds = [int(s) for s in (args[2] if len(args) > 2 else "0").split(",")]
-    tests = ["indentation"] + (["linear_cut"] if "--cut" in flags else [])
+    tests = (["linear_cut"] if "--cut-only" in flags else
+             ["indentation"] + (["linear_cut"] if "--cut" in flags else []))
     velocity = next((float(a.split("=", 1)[1]) for a in flags if a.startswith("--velocity=")), None)
     fidelity = next((a.split("=", 1)[1] for a in flags if a.startswith("--fidelity=")), "coarse")
     study = load_study(STUDY)
