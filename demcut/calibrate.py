@@ -22,6 +22,8 @@ gamma 1.2 / beta 1, 8.8 at gamma 1.2 / beta 0.4, 7.7 at gamma 1.5 / beta 1, 10.6
   below that the ratio falls again (the bonds stop breaking in compression at all and failure turns
   into the frictional sliding of the few that do).
 Beyond what the knob reaches (aD needs 17.9), the closest achieved is reported in `notes`.
+With flat-joint bonds (Material.bond_law "flat_joint") the moment factor stays 1 and gamma 1.2, and q is the
+only ratio knob (`flat_joint_start`).
 """
 from __future__ import annotations
 
@@ -73,11 +75,13 @@ def table5_material(density=2740.0):
                     bond_friction_angle_deg=20.0)
 
 
-def start_material(density, young, ucs, bts):
+def start_material(density, young, ucs, bts, bond_law="parallel_bond"):
     """Generic start: Table 5 scaled by the layer's E and BTS relative to layer b's (E 3.10 GPa,
     BTS 4.13 MPa, UCS 21.35 MPa); interaction range from the target UCS/BTS; c/sigma scaled by the
     UCS/BTS ratio, or at its bound with the moment contribution from the default sensitivity when
-    the ratio is above what beta = 1 reaches."""
+    the ratio is above what beta = 1 reaches. With flat-joint bonds: `flat_joint_start`."""
+    if bond_law == "flat_joint":
+        return flat_joint_start(density, young, ucs, bts)
     b = table5_material(density)
     ratio = ucs / bts
     g = interaction_range_for(ratio)
@@ -93,6 +97,29 @@ def start_material(density, young, ucs, bts):
     return replace(b, contact_modulus=b.contact_modulus * se, bond_modulus=b.bond_modulus * se,
                    bond_tensile_strength=7e6 * st, bond_cohesion=7e6 * st * q, bond_range=g,
                    moment_contribution=beta)
+
+
+# Flat-joint bonds (mechanisms/flat_joint.py; benchmarks/dem_flat_joint.py coarse, Table 5 with sigma_b 7 MPa):
+# UCS/BTS 6.17 at q = 4 and 8.36 at q = 12 with gamma 1.2, no more at gamma 1.5 (7.64), so the range stays 1.2
+# and q is the only knob; BTS / sigma_b 1.13 at q = 4, 1.44 at q = 12.
+FLAT_JOINT_RANGE = 1.2
+FLAT_JOINT_RATIO_Q4 = 6.17
+FLAT_JOINT_SLOPE_Q = math.log(8.36 / 6.17) / math.log(3.0)
+FLAT_JOINT_BTS_PER_SIGMA = 1.3
+
+
+def flat_joint_start(density, young, ucs, bts):
+    """Start with flat-joint bonds: Table 5's moduli scaled by E as the parallel bond's at gamma 1.2, the moment
+    factor 1, c_b / sigma_b from the measured sensitivity of UCS/BTS to it (within Q_BOUNDS), sigma_b from
+    BTS / sigma_b."""
+    b = table5_material(density)
+    se = young / 3.10e9
+    q = 4.0 * (ucs / bts / FLAT_JOINT_RATIO_Q4) ** (1.0 / FLAT_JOINT_SLOPE_Q)
+    q = min(max(q, Q_BOUNDS[0]), Q_BOUNDS[1])
+    st = bts / FLAT_JOINT_BTS_PER_SIGMA
+    return replace(b, contact_modulus=b.contact_modulus * se, bond_modulus=b.bond_modulus * se,
+                   bond_tensile_strength=st, bond_cohesion=st * q, bond_range=FLAT_JOINT_RANGE,
+                   moment_contribution=1.0, bond_law="flat_joint")
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
@@ -150,7 +177,9 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         q = mat.bond_cohesion / mat.bond_tensile_strength
         beta = mat.moment_contribution
         r = u.strength / b.strength
-        beta_phase = beta < BETA_BOUNDS[1] or (q >= Q_BOUNDS[1] * 0.999 and r < target_ratio)
+        # a flat joint's moment factor stays 1: its elements carry the moment (mechanisms/flat_joint.py)
+        flat = mat.bond_law == "flat_joint"
+        beta_phase = not flat and (beta < BETA_BOUNDS[1] or (q >= Q_BOUNDS[1] * 0.999 and r < target_ratio))
         p = its[-2] if len(its) >= 2 else None
         if beta_phase:
             slope = SLOPE_BETA
@@ -168,7 +197,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                 # back to the q knob
                 q_new = q * math.exp(math.log(target_ratio / r) / 0.5)
         else:
-            slope = 0.5
+            slope = FLAT_JOINT_SLOPE_Q if flat else 0.5
             if p is not None:
                 q0 = p["bond_cohesion"] / p["bond_tensile_strength"]
                 r0 = p["ucs"] / p["bts"]
@@ -178,7 +207,7 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                         slope = sl
             q_new = q * math.exp(math.log(target_ratio / r) / slope)
             beta_new = beta
-            if q_new > Q_BOUNDS[1] and r < target_ratio:
+            if q_new > Q_BOUNDS[1] and r < target_ratio and not flat:
                 # the cohesion alone cannot lift UCS/BTS further: start on the moment contribution
                 beta_new = min(max((target_ratio / r) ** (1.0 / SLOPE_BETA), BETA_BOUNDS[0]), BETA_BOUNDS[1])
         q_new = min(max(q_new, Q_BOUNDS[0]), Q_BOUNDS[1])
@@ -205,9 +234,11 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     trials.finish()
     r_best = ach["ucs"] / ach["bts"]
     if abs(r_best / target_ratio - 1) > TOLERANCE:
+        knobs = ("moment contribution 1 (flat joints)" if mat_best.bond_law == "flat_joint"
+                 else "moment contribution in %s" % (BETA_BOUNDS,))
         notes.append("target UCS/BTS %.2f not reached: closest %.2f (sphere bonded models saturate in "
-                     "UCS/BTS; interaction range %.2f, c_b/sigma_b searched in %s, moment contribution in %s)"
-                     % (target_ratio, r_best, mat_best.bond_range, Q_BOUNDS, BETA_BOUNDS))
+                     "UCS/BTS; interaction range %.2f, c_b/sigma_b searched in %s, %s)"
+                     % (target_ratio, r_best, mat_best.bond_range, Q_BOUNDS, knobs))
     if err > TOLERANCE:
         notes.append("UCS/BTS misfit after %d iterations: max relative error %.1f %%" % (len(its), 100 * err))
     its += phi_trials

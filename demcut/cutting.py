@@ -64,7 +64,8 @@ def _build(material, pick, spec, *, damping, elastic, seed, mass_scaling, dt_saf
                      material_par(material, damping=damping, elastic=elastic, contact_damping=contact_damping))
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=material.bond_range, tensile=material.bond_tensile_strength,
-             cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng)
+             cohesion=material.bond_cohesion, scatter=material.strength_scatter, rng=rng,
+             slit_fraction=material.slit_fraction)
     softening.apply(sim, material.fracture_energy, pk.porosity)
     if mechs and "joints" in mechs:
         mechs["joints"].apply(sim, frame_shift=frame_shift, porosity=pk.porosity)

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from . import laws, timestep
-from .mechanisms import rolling, softening
+from .mechanisms import flat_joint, rolling, softening
 from .timestep import DT_SAFETY
 from .laws import (interaction_forces_serial, interaction_forces_parallel, interaction_energy, NPAR,
                    INTACT, BROKEN, CONTACT)
@@ -146,10 +146,14 @@ class Simulation:
         self.crack_pos = np.zeros((m, 3))
         # softening of an intact bond past its peak (mechanisms/softening.py), 0 for brittle bonds and contacts
         self.damage = np.zeros(m)
+        # flat-joint bonds' frame and bending openings, and their elements' bonded flags (mechanisms/flat_joint.py):
+        # one row per bond (the bonds are the list's prefix), none with other bond laws
+        self.flat_frame = np.zeros((0, 5)); self.flat_bonded = np.zeros((0, flat_joint.ELEMENTS), np.int8)
 
-    def bond(self, gamma=None, pairs=None, tensile=0.0, cohesion=0.0, scatter=0.0, rng=None):
+    def bond(self, gamma=None, pairs=None, tensile=0.0, cohesion=0.0, scatter=0.0, rng=None, slit_fraction=0.0):
         """Bond every pair closer than gamma (ri + rj) (or the given pairs), stress-free at the
-        current positions; per-bond strengths with optional relative scatter."""
+        current positions; per-bond strengths with optional relative scatter; with flat-joint bonds, a share
+        slit_fraction of their elements left unbonded (mechanisms/flat_joint.py)."""
         if pairs is None:
             bi, bj = find_pairs(self.pos, self.rad, gamma, 0.0)
         else:
@@ -173,6 +177,9 @@ class Simulation:
             f_c = np.clip(rng.normal(1.0, scatter, self.nb), 0.1, None)
         self.sig_t = tensile * f_t
         self.coh = cohesion * f_c
+        if int(self.par[laws.LAW]) == laws.LAW_FLAT_JOINT:
+            self.flat_frame, self.flat_bonded = flat_joint.install(self.nprev[:self.nb], slit_fraction, rng)
+            flat_joint.unbond_fully_slit(self)
         self.bptr, self.bpartner, _ = csr_by_first(self.n, self.ii, self.jj)
         self.rebuild()
 
@@ -209,7 +216,7 @@ class Simulation:
     # ---- running ------------------------------------------------------------------------------
     # the per-interaction arrays, in the order the kernels unpack them (laws.py)
     INTER = ("ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step", "crack_type",
-             "crack_pos", "damage")
+             "crack_pos", "damage", "flat_frame", "flat_bonded")
 
     def packed(self):
         """The state as the compiled loop takes it: (particles, interactions, planes, pick) tuples."""
@@ -281,7 +288,8 @@ class Simulation:
 
     def cracks(self):
         nb = self.nb
-        b = np.nonzero(self.kind[:nb] == BROKEN)[0]
+        # crack_type 0: a flat joint slit whole at installation, broken without a crack
+        b = np.nonzero((self.kind[:nb] == BROKEN) & (self.crack_type[:nb] != 0))[0]
         return b, self.crack_type[b], self.crack_pos[b], self.broken_step[b]
 
     def intact_bonds(self):
@@ -295,7 +303,8 @@ class Simulation:
     STATE = ["pos", "vel", "angvel", "rad", "mass", "inertia", "fixmode", "vpresc", "par", "acc",
              "ii", "jj", "kind", "d0", "nprev", "fs", "mb", "mt", "sig_t", "coh", "broken_step",
              "crack_type", "crack_pos", "plane_pt", "plane_n", "plane_v", "pick_c", "pick_a", "pick_v",
-             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab", "joint_h0", "damage"]
+             "pick_geom", "pick_fs", "bptr", "bpartner", "joint_slab", "joint_h0", "damage", "flat_frame",
+             "flat_bonded"]
 
     def state(self):
         d = {k: getattr(self, k) for k in self.STATE}
@@ -307,6 +316,10 @@ class Simulation:
         for k in self.STATE:
             if k in ("joint_slab", "joint_h0") and k not in d:
                 setattr(self, k, np.zeros(0, np.int64 if k == "joint_slab" else float))
+                continue
+            if k in ("flat_frame", "flat_bonded") and k not in d:
+                # a checkpoint from before flat-joint bonds: parallel bonds
+                self.flat_frame = np.zeros((0, 5)); self.flat_bonded = np.zeros((0, flat_joint.ELEMENTS), np.int8)
                 continue
             if k == "damage" and k not in d:
                 # a checkpoint from before softening bonds: every bond was brittle
@@ -330,10 +343,11 @@ class Simulation:
 
 
 def material_par(mat, *, damping, elastic=False, contact_damping=0.0):
-    """Law-parameter vector of the parallel-bond model from a Material, with the run's local damping and the
+    """Law-parameter vector of the bonded-particle model (parallel or flat-joint bonds) from a Material, with the run's local damping and the
     grains' normal dashpot (mechanisms/contact_damping.py)."""
+    flat_joint.check(mat.bond_law, mat.slit_fraction, mat.moment_contribution, mat.fracture_energy)
     p = np.zeros(NPAR)
-    p[laws.LAW] = laws.LAW_PARALLEL_BOND
+    p[laws.LAW] = laws.LAW_FLAT_JOINT if mat.bond_law == "flat_joint" else laws.LAW_PARALLEL_BOND
     p[laws.EC] = mat.contact_modulus
     p[laws.KRATIO] = mat.stiffness_ratio
     p[laws.MU] = mat.friction

@@ -17,6 +17,7 @@ from .twins import serial_and_parallel
 from .mechanisms.softening import failure_index, ductility, damage_at
 from .mechanisms.rolling import rolling_stiffness, rolling_moment, rolling_energy
 from .mechanisms.contact_damping import dashpot
+from .mechanisms import flat_joint     # plain calls, not inlined: inlined, their -= confuse numba's reductions
 
 # indices into the law-parameter vector `par`
 # GF: the bonds' fracture energy per unit bond area (mechanisms/softening.py), 0 for brittle bonds
@@ -26,6 +27,8 @@ LAW, EC, KRATIO, MU, EB, LAMBDA, BETA, TANPHI_B, DAMP, ELASTIC, MU_J, NJX, NJY, 
 NPAR = 17
 LAW_PARALLEL_BOND = 0
 LAW_JCFPM = 1
+# flat-joint bonds (mechanisms/flat_joint.py): contacts and broken bonds as the parallel-bond law's
+LAW_FLAT_JOINT = 2
 INTACT, BROKEN, CONTACT = 0, 1, 2
 # crack_type: 1 tensile crack, 2 shear crack, 3 joint contact (mechanisms/joints.py: friction par[MU_J]
 # instead of par[MU]). A joint contact is a smooth joint: normal along the joint's normal par[NJX:NJZ+1],
@@ -55,7 +58,8 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
     interaction arrays in the order of Simulation.INTER. Returns (tensile breaks, shear breaks,
     friction dissipation, energy released by breaking and softening bonds, energy the grains' dashpots
     dissipated)."""
-    ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage = inter
+    (ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage, flat_frame,
+     flat_bonded) = inter
     law = int(par[LAW])
     Ec = par[EC]
     kratio = par[KRATIO]
@@ -69,6 +73,7 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
     gf = par[GF]
     mu_r = par[MU_R]
     damping_ratio = par[ZETA]
+    n_flat = np.uint64(len(flat_frame))
     n_t = 0
     n_s = 0
     fric = 0.0
@@ -134,7 +139,9 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                 Lc = L
                 if d0[k] > 0.0 and d0[k] < L:
                     Lc = d0[k]
-                if kd != INTACT and d >= Lc:
+                # a flat-joint bond's interface, intact or broken, until its grains part (mechanisms/flat_joint.py)
+                flat = law == LAW_FLAT_JOINT and k < n_flat and flat_bonded[k, 0] >= 0
+                if kd != INTACT and d >= Lc and not flat:
                     # separated contact: no force, history forgotten. (The stored normal only serves to rotate
                     # the shear history, which is zero now, so it needs no update until the pair touches.)
                     if fs[k, 0] != 0.0 or fs[k, 1] != 0.0 or fs[k, 2] != 0.0:
@@ -250,6 +257,69 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                         mt[k] = 0.0
                         # the contact that replaces it starts without shear history
                         sx = 0.0; sy = 0.0; sz = 0.0
+                elif flat:
+                    Rb = lam * rmin
+                    A = np.pi * Rb * Rb
+                    J = 0.5 * np.pi * Rb ** 4
+                    knb = Eb / L
+                    ksb = knb / kratio
+                    sx += ksb * A * tx; sy += ksb * A * ty; sz += ksb * A * tz
+                    wrx = (angvel[j, 0] - angvel[i, 0]) * dt
+                    wry = (angvel[j, 1] - angvel[i, 1]) * dt
+                    wrz = (angvel[j, 2] - angvel[i, 2]) * dt
+                    flat_joint.turn(k, flat_frame, nx, ny, nz, ax, ay, az, wrx, wry, wrz, Rb)
+                    Fn, bx, by, bz, released, n_bonded, capacity, squeeze, n_open = flat_joint.forces(
+                        k, flat_frame, flat_bonded, nx, ny, nz, d - d0[k], Rb, knb, sig_t[k], coh[k], tanphi, mu,
+                        elastic, False)
+                    e_break += released
+                    smag = np.sqrt(sx * sx + sy * sy + sz * sz)
+                    tw = 0.0
+                    if kd == INTACT:
+                        tw = mt[k] + ksb * J * (wrx * nx + wry * ny + wrz * nz)
+                        if not elastic:
+                            if n_bonded == 0:
+                                broke = TENSILE
+                            elif smag + 2.0 * abs(tw) / Rb > capacity:
+                                # the shear stress smag / A + |tw| R_b / J against the capacity per unit area
+                                broke = SHEAR
+                                Fn, bx, by, bz, released, n_bonded, capacity, squeeze, n_open = flat_joint.forces(
+                                    k, flat_frame, flat_bonded, nx, ny, nz, d - d0[k], Rb, knb, sig_t[k], coh[k],
+                                    tanphi, mu, elastic, True)
+                                e_break += released
+                        if broke != 0:
+                            e_break += 0.5 * tw * tw / (ksb * J)
+                            tw = 0.0
+                        mt[k] = tw
+                    if kd != INTACT or broke != 0:
+                        # the shear force above the friction cap: released at the break, rubbed off afterwards.
+                        # (Each account is updated once, outside the branches, and the slip scaling is not written
+                        # `sx *= ...`: numba's threaded loop otherwise takes fric for a reduction with two operators.)
+                        excess = 0.0
+                        if n_open == flat_joint.ELEMENTS:
+                            # the grains have parted: the interface is forgotten, its shear force with it
+                            flat_bonded[k, 0] = -1
+                            excess = 0.5 * smag * smag / (ksb * A)
+                            sx = 0.0; sy = 0.0; sz = 0.0
+                            Fn = 0.0; bx = 0.0; by = 0.0; bz = 0.0
+                        else:
+                            slip_cap = mu * squeeze
+                            if smag > slip_cap:
+                                if broke != 0:
+                                    excess = 0.5 * (smag * smag - slip_cap * slip_cap) / (ksb * A)
+                                else:
+                                    excess = (smag - slip_cap) * slip_cap / (ksb * A)
+                                slip_scale = slip_cap / smag
+                                sx = sx * slip_scale; sy = sy * slip_scale; sz = sz * slip_scale
+                        released_shear = excess if broke != 0 else 0.0
+                        rubbed = excess - released_shear
+                        e_break += released_shear
+                        fric += rubbed
+                    fnx = Fn * nx; fny = Fn * ny; fnz = Fn * nz
+                    mx = bx + tw * nx; my = by + tw * ny; mz = bz + tw * nz
+                    if damping_ratio > 0.0 and (kd == INTACT or Fn < 0.0):
+                        fd, pw = dashpot(damping_ratio, knb * A, mass[i], mass[j], rvn, -1.0 if kd == INTACT else -Fn)
+                        fnx += fd * nx; fny += fd * ny; fnz += fd * nz
+                        e_visc += pw * dt
                 elif kd == INTACT and law == LAW_JCFPM:
                     kn = 2.0 * Ec * ri * rj / L
                     ks = kn / kratio
@@ -272,7 +342,8 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                             li = ri - 0.5 * (L - d); lj = rj - 0.5 * (L - d)
                 if broke != 0:
                     # the contact that takes over keeps part of the bond's energy: only the rest is released
-                    if d < Lc:
+                    # (a flat joint's interface keeps its own and has released the rest)
+                    if d < Lc and not flat:
                         if law == LAW_JCFPM:
                             kc = 2.0 * Ec * ri * rj / L
                         else:
@@ -289,7 +360,7 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                         n_t += 1
                     else:
                         n_s += 1
-                if kd != INTACT:
+                if kd != INTACT and not flat:
                     if d < Lc:
                         ov = Lc - d
                         if law == LAW_JCFPM:
@@ -318,11 +389,11 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
                             sc = fmax / smag
                             sx *= sc; sy *= sc; sz *= sc
                         fnx = -Fc * nx; fny = -Fc * ny; fnz = -Fc * nz
-                        if damping_ratio > 0.0 and law == LAW_PARALLEL_BOND:
+                        if damping_ratio > 0.0 and law != LAW_JCFPM:
                             fd, pw = dashpot(damping_ratio, kn, mass[i], mass[j], rvn, Fc)
                             fnx += fd * nx; fny += fd * ny; fnz += fd * nz
                             e_visc += pw * dt
-                        if mu_r > 0.0 and law == LAW_PARALLEL_BOND and not joint:
+                        if mu_r > 0.0 and law != LAW_JCFPM and not joint:
                             kr, rr = rolling_stiffness(kn, ri, rj, mu_r)
                             mx, my, mz, lost = rolling_moment(
                                 mb[k, 0], mb[k, 1], mb[k, 2], ax, ay, az, nx, ny, nz,
@@ -349,7 +420,8 @@ def interaction_forces(pos, vel, angvel, rad, mass, inter, fbuf, chunks, par, st
 def interaction_energy(pos, rad, inter, par):
     """Elastic energy stored in bonds and contacts (smooth joints: closure along the joint normal; a softening
     bond stores (1 - D) of its undamaged energy, all of a compressive normal force's)."""
-    ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage = inter
+    (ii, jj, kind, d0, nprev, fs, mb, mt, sig_t, coh, broken_step, crack_type, crack_pos, damage, flat_frame,
+     flat_bonded) = inter
     law = int(par[LAW])
     Ec = par[EC]; kratio = par[KRATIO]; Eb = par[EB]; lam = par[LAMBDA]
     e = 0.0
@@ -360,7 +432,15 @@ def interaction_energy(pos, rad, inter, par):
         d = np.sqrt((pos[j, 0] - pos[i, 0]) ** 2 + (pos[j, 1] - pos[i, 1]) ** 2 + (pos[j, 2] - pos[i, 2]) ** 2)
         s2 = fs[k, 0] ** 2 + fs[k, 1] ** 2 + fs[k, 2] ** 2
         rmin = min(ri, rj)
-        if kind[k] == INTACT:
+        flat = law == LAW_FLAT_JOINT and k < len(flat_frame) and flat_bonded[k, 0] >= 0
+        if flat and (kind[k] == INTACT or crack_type[k] != JOINT):
+            Rb = lam * rmin
+            A = np.pi * Rb * Rb
+            knb = Eb / L
+            ksb = knb / kratio
+            e += (flat_joint.stored_energy(k, flat_frame, flat_bonded, d - d0[k], Rb, knb)
+                  + 0.5 * s2 / (ksb * A) + 0.5 * mt[k] ** 2 / (ksb * 0.5 * np.pi * Rb ** 4))
+        elif kind[k] == INTACT:
             if law == LAW_PARALLEL_BOND:
                 Rb = lam * rmin
                 A = np.pi * Rb * Rb
@@ -395,7 +475,7 @@ def interaction_energy(pos, rad, inter, par):
             if d < Lc:
                 kn = 2.0 * Ec * ri * rj / L if law == LAW_JCFPM else np.pi * rmin * rmin * Ec / L
                 e += 0.5 * kn * (Lc - d) ** 2 + 0.5 * s2 / (kn / kratio)
-                if par[MU_R] > 0.0 and law == LAW_PARALLEL_BOND:
+                if par[MU_R] > 0.0 and law != LAW_JCFPM:
                     kr, _ = rolling_stiffness(kn, ri, rj, par[MU_R])
                     e += rolling_energy(mb[k, 0], mb[k, 1], mb[k, 2], kr)
     return e

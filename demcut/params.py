@@ -39,6 +39,11 @@ class Material:
     # at which two touching grains start to roll over each other (mechanisms/rolling.py); 0: none (free spheres,
     # the reference study's PFC3D contact)
     rolling_resistance: float = 0.0
+    # "parallel_bond" (the reference study's PFC3D bond) or "flat_joint": four-element interfaces that break one
+    # element at a time and keep pressing where they have not opened (mechanisms/flat_joint.py)
+    bond_law: str = "parallel_bond"
+    # flat joints only: the share of the interfaces' elements left unbonded (slits) at installation, [0, 0.9]
+    slit_fraction: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ def _bonded(mat, pos, rad, damping, elastic, seed, joints=None, porosity=0.4):
     sim = Simulation(pos, rad, mat.density, material_par(mat, damping=damping, elastic=elastic))
     rng = np.random.default_rng(seed + 7919)
     sim.bond(gamma=mat.bond_range, tensile=mat.bond_tensile_strength, cohesion=mat.bond_cohesion,
-             scatter=mat.strength_scatter, rng=rng)
+             scatter=mat.strength_scatter, rng=rng, slit_fraction=mat.slit_fraction)
     softening.apply(sim, mat.fracture_energy, porosity)
     if joints is not None:
         joints.apply(sim, porosity=porosity)
