@@ -259,6 +259,11 @@ def load_setups(path):
                                     f"unknown override: expected one of {', '.join(spec)}")
                 table[test] = check_table(path, f"fidelity.{level}.{test}.", table[test], partial)
         out["fidelity"][level] = table
+    model = out["model"]
+    if model.get("dem_slit_fraction") is not None and model.get("dem_bonds") != "flat_joint":
+        raise CaseError(path, "model.dem_slit_fraction", model["dem_slit_fraction"],
+                        f"only flat-joint bonds have slits: needs model.dem_bonds = \"flat_joint\" "
+                        f"(is {model.get('dem_bonds', 'brittle')!r})")
     lc = out["linear_cut"]
     if lc["steady_from_mm"] >= lc["travel_mm"]:
         raise CaseError(path, "linear_cut.steady_from_mm", lc["steady_from_mm"],

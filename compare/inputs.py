@@ -202,15 +202,20 @@ ROADHEADER_FIELDS = {
 FIDELITY_FIELDS = {"resolution_mm": Number(0.05, 50.0, unit="mm", meaning="particle diameter or element size in "
                                            "the cutting zone", si=units.MM, to="setup.resolution")}
 # The model's physics where the evidence has not settled it (docs/physics.md): each a named switch, off by default
-BOND_MODELS = ("brittle", "softening")
+BOND_MODELS = ("brittle", "softening", "flat_joint")
 CRUSHED_ROCK = ("erodes", "keeps_pressure")
 FRAGMENTS = ("nodes", "faces")
 SHEAR_ENVELOPES = ("drucker_prager", "hoek_brown", "mohr_coulomb")
 BOND_FRICTION = ("start", "fitted")
 MODEL_FIELDS = {
     "dem_bonds": Choice(BOND_MODELS, required=False, meaning="demcut's bonds: brittle (the reference study's "
-                        "parallel bond; default) or softening past their peak with the layer's fracture energy",
-                        to="compare.calibration_inputs"),
+                        "parallel bond; default), softening past their peak with the layer's fracture energy, or "
+                        "flat_joint (brittle four-element interfaces that break element by element and keep pressing "
+                        "where closed; the moment factor stays 1)", to="compare.calibration_inputs"),
+    "dem_slit_fraction": Number(0.0, 0.9, required=False, meaning="with dem_bonds = \"flat_joint\": the share of "
+                                "demcut's interfaces left unbonded at installation (Material.slit_fraction); absent: 0. "
+                                "Set in the calibration's start. Refused with the other bond models",
+                                to="compare.calibration_inputs"),
     "dem_rolling_resistance": Number(0.0, 1.0, required=False, meaning="demcut's rolling resistance mu_r at grain "
                                      "contacts (Material.rolling_resistance: the normal force's lever arm, a fraction of "
                                      "r1 r2 / (r1 + r2), at which two grains start to roll); absent: 0, free spheres "

@@ -91,8 +91,8 @@ def calibration_inputs(study, layer, solver, fidelity):
     """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
     lay = study.layer(layer)
     targets = lab_targets(lay)
-    if solver.__name__ == "demcut" and _model(study).get("dem_bonds", "brittle") == "brittle":
-        targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond
+    if solver.__name__ == "demcut" and _model(study).get("dem_bonds", "brittle") in ("brittle", "flat_joint"):
+        targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond, or flat joints
     micro = micro_properties_si(lay)
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
@@ -100,6 +100,11 @@ def calibration_inputs(study, layer, solver, fidelity):
     if solver.__name__ == "demcut" and _model(study).get("dem_bond_friction", "start") == "fitted":
         targets["fit_friction_angle"] = True  # the bonds' friction angle fitted to the layer's, with a triaxial
     contacts = _dem_contacts(study) if solver.__name__ == "demcut" else {}
+    if solver.__name__ == "demcut" and _model(study).get("dem_bonds") == "flat_joint":
+        # the calibration starts from demcut's own flat-joint start (micro-properties are a parallel bond's)
+        start = solver.start_material(targets["density"], targets["young"], targets["ucs"], targets["bts"],
+                                      bond_law="flat_joint")
+        contacts = {**contacts, "slit_fraction": float(_model(study).get("dem_slit_fraction") or 0.0)}
     if contacts:
         # the calibration fits the bonds' strengths around the contacts the study asks for
         if start is None:

@@ -119,6 +119,18 @@ def test_bad_setup_is_named(tmp_path):
         load_study(folder)
 
 
+def test_a_slit_fraction_without_flat_joints_is_refused(tmp_path):
+    folder = _copy_study(tmp_path)
+    path = folder / "setups.toml"
+    text = path.read_text()
+    assert 'dem_bonds = "brittle"' in text
+    path.write_text(text.replace('dem_bonds = "brittle"', 'dem_bonds = "brittle"\ndem_slit_fraction = 0.2', 1))
+    with pytest.raises(CaseError, match=r"'model.dem_slit_fraction' = 0.2: only flat-joint bonds have slits"):
+        load_study(folder)
+    path.write_text(path.read_text().replace('dem_bonds = "brittle"', 'dem_bonds = "flat_joint"', 1))
+    assert load_study(folder).setups["model"] == {"dem_bonds": "flat_joint", "dem_slit_fraction": 0.2}
+
+
 def test_missing_file_is_named(tmp_path):
     folder = _copy_study(tmp_path)
     (folder / "setups.toml").unlink()

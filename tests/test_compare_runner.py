@@ -137,6 +137,25 @@ def test_grain_contacts_of_the_model_reach_demcuts_calibration_start_only(study)
     assert runner.calibration_inputs(rough, "b", femcut, "smoke") == runner.calibration_inputs(study, "b", femcut, "smoke")
 
 
+def test_flat_joint_bonds_reach_demcuts_calibration_start_only(study):
+    """[model] dem_bonds = "flat_joint" starts demcut's calibration from its flat-joint start (moment factor 1,
+    gamma 1.2) with the study's slit fraction, brittle (no fracture energy); femcut's inputs do not change."""
+    import dataclasses
+    import demcut
+    import femcut
+    model = {"dem_bonds": "flat_joint", "dem_slit_fraction": 0.2}
+    flat = dataclasses.replace(study, setups={**study.setups, "model": model})
+    for layer in ("b", "aD"):
+        targets, _, start = runner.calibration_inputs(flat, layer, demcut, "smoke")
+        assert start.bond_law == "flat_joint" and start.slit_fraction == 0.2
+        assert start.moment_contribution == 1.0 and start.bond_range == 1.2
+        assert "fracture_energy" not in targets
+        demcut.engine.material_par(start, damping=0.7)           # a start the solver accepts
+        assert (runner._calibration_key(flat, layer, "dem", "smoke", 0, demcut)
+                != runner._calibration_key(study, layer, "dem", "smoke", 0, demcut))
+    assert runner.calibration_inputs(flat, "b", femcut, "smoke") == runner.calibration_inputs(study, "b", femcut, "smoke")
+
+
 def test_fitted_bond_friction_is_a_fourth_target_of_demcut_only(study):
     import dataclasses
     import demcut
