@@ -6,9 +6,10 @@ grains then roll over each other freely. In compression the grain chains fail by
 packing is weak in compression for its tensile strength (UCS/BTS 5-12 here, against 17.9 for layer aD); the
 moment factor beta of the peak stress is then the only knob that lifts the ratio. A flat interface that has
 cracked on its stretched side still presses on its other side, so it still resists the grains' rotation and
-carries shear by friction there: compression loads it to failure much later than tension does. Interfaces left
-partly unbonded at installation (slits) lower the tensile strength far more than the compressive one, which is
-the ratio knob of this law; the moment factor plays no part.
+carries shear by friction there: compression loads it to failure much later than tension does. The moment
+factor plays no part. Measured at coarse (demcut/README.md): UCS/BTS 8.4 at gamma 1.2 (the parallel bond 5.6
+with beta 1), near 8 at gamma 1.5 and 1.8; interfaces left unbonded at installation (slits), which lift the
+ratio in Potyondy's model, lower it here, so the calibration's ratio knob is c_b / sigma_b.
 
 The interface (disc of radius R_b = lambda min(r_i, r_j), area A, on the plane through the bond's middle):
 - four elements of area A/4 at +-rho e1 and +-rho e2 in the plane, rho = R_b / sqrt(2), with (e1, e2) a frame
