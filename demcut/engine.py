@@ -153,7 +153,7 @@ class Simulation:
     def bond(self, gamma=None, pairs=None, tensile=0.0, cohesion=0.0, scatter=0.0, rng=None, slit_fraction=0.0):
         """Bond every pair closer than gamma (ri + rj) (or the given pairs), stress-free at the
         current positions; per-bond strengths with optional relative scatter; with flat-joint bonds, a share
-        slit_fraction of their elements left unbonded (mechanisms/flat_joint.py)."""
+        slit_fraction of their interfaces left unbonded (mechanisms/flat_joint.py)."""
         if pairs is None:
             bi, bj = find_pairs(self.pos, self.rad, gamma, 0.0)
         else:
