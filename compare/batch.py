@@ -45,28 +45,44 @@ class Job:
     elastic: bool = False
     conditions: tuple = ()            # sorted (column, value) pairs, user units
     mechanisms: tuple = ()            # sorted (name, theta or None) pairs
+    model: tuple = ()                 # sorted (key, value) pairs: the [model] switches given with --model
 
     @classmethod
     def make(cls, kind, study, layer, method, test, fidelity, seed=0, velocity=None, elastic=False,
-             conditions=None, mechanisms=None):
+             conditions=None, mechanisms=None, model=()):
         return cls(kind, str(Path(study).resolve()), layer, method, test, fidelity, seed, velocity, elastic,
-                   tuple(sorted((conditions or {}).items())), tuple(sorted((mechanisms or {}).items())))
+                   tuple(sorted((conditions or {}).items())), tuple(sorted((mechanisms or {}).items())),
+                   tuple(sorted(dict(model).items())))
 
     @property
     def label(self):
         extra = "".join(f" {k}={v}" for k, v in self.conditions)
         extra += "".join(f" +{k}" + ("" if v is None else f"={v:g}") for k, v in self.mechanisms)
+        extra += "".join(f" {k}={v}" for k, v in self.model)
         return f"{self.method} {self.test} {self.layer} {self.fidelity} s{self.seed}{extra}"
+
+
+def job_study(job):
+    """The job's study, read from its folder with the job's --model switches applied."""
+    from .case import load_study, with_model
+    return with_model(load_study(job.study), dict(job.model))
+
+
+def study_id(job):
+    """What tells two jobs' studies apart: the folder and the --model switches."""
+    return job.study, job.model
 
 
 def job_key(job, study=None):
     """The job's input hash, the same one the run writes into its result.json (so caches agree)."""
     from . import runner
-    from .case import load_study
-    study = study or load_study(job.study)
+    study = study or job_study(job)
     solver = runner.solver_module(job.method)
     cal = runner._calibration_key(study, job.layer, job.method, job.fidelity, job.seed, solver)[1]
-    return input_hash(job=dataclasses.asdict(job) | {"study": Path(job.study).name}, calibration=cal,
+    fields = dataclasses.asdict(job) | {"study": Path(job.study).name}
+    if not job.model:
+        del fields["model"]   # no --model: the same inputs, and the same hash, as before the option existed
+    return input_hash(job=fields, calibration=cal,
                       solver_code=runner.code_fingerprint(solver))
 
 
@@ -96,10 +112,9 @@ def _current_worker():
 
 def _execute(job_fields, calibration):
     from . import runner
-    from .case import load_study
-    job = Job(**{k: tuple(tuple(p) for p in v) if k in ("conditions", "mechanisms") else v
+    job = Job(**{k: tuple(tuple(p) for p in v) if k in ("conditions", "mechanisms", "model") else v
                  for k, v in job_fields.items()})
-    study = load_study(job.study)
+    study = job_study(job)
     t0 = time.monotonic()
     if job.kind == "run":
         return _execute_run(runner, study, job, calibration, t0)
@@ -208,13 +223,14 @@ def run_batch(jobs, *, scheduler=None, workers=None, client=None, progress=True,
     results: one dict per job, in order: {"job", "key", "result" or None, "error" or None, "cached"}.
     stats: {"runs", "cached", "failed", "interrupted", "wall_s", "calibrations"}.
     """
-    from .case import load_study
     t0 = time.monotonic()
     jobs = list(jobs)
     studies = {}
     keys = []
     for job in jobs:
-        study = studies.setdefault(job.study, load_study(job.study))
+        if study_id(job) not in studies:
+            studies[study_id(job)] = job_study(job)
+        study = studies[study_id(job)]
         keys.append(job_key(job, study))
     entries = [{"job": job, "key": key, "result": cached(key), "error": None, "cached": False} for job, key in
                zip(jobs, keys)]
@@ -261,14 +277,14 @@ def _run_jobs(client, todo, studies, progress, label):
     from .run_cost import run_cost
     # one calibration per (layer, method, fidelity, seed), made on a worker and kept in the caller's cache
     def ident_of(job):
-        return job.study, job.layer, job.method, job.fidelity, job.seed
+        return study_id(job), job.layer, job.method, job.fidelity, job.seed
     waiting = {}
     for key, job in todo.items():
         waiting.setdefault(ident_of(job), []).append(key)
     calibrations, missing = {}, {}
     for ident, keys in waiting.items():
         job = todo[keys[0]]
-        got = runner.cached_calibration(studies[job.study], job.layer, job.method, job.fidelity, job.seed)
+        got = runner.cached_calibration(studies[study_id(job)], job.layer, job.method, job.fidelity, job.seed)
         if got is not None:
             calibrations[ident] = got[0]
         else:
@@ -277,9 +293,9 @@ def _run_jobs(client, todo, studies, progress, label):
     # could wait behind a short one on a busy worker while the other idles. Whenever a worker thread is free it
     # gets the ready job with the longest chain ahead of it: a run's own expected time, a calibration's plus
     # that of its longest run (run_cost.py). A run is ready once its own calibration is there.
-    cost = {key: run_cost(job, studies[job.study]) for key, job in todo.items()}
+    cost = {key: run_cost(job, studies[study_id(job)]) for key, job in todo.items()}
     ready = [(cost[key], "run", key) for ident in calibrations for key in waiting[ident]]
-    ready += [(run_cost(cal, studies[cal.study]) + max(cost[k] for k in waiting[ident]), "calibrate", ident)
+    ready += [(run_cost(cal, studies[study_id(cal)]) + max(cost[k] for k in waiting[ident]), "calibrate", ident)
               for ident, cal in missing.items()]
     bar = BatchProgress(client, label, len(missing) + len(todo)) if progress else None
     futures, n_cal = {}, 0

@@ -9,16 +9,17 @@ Everything is checked here, before any work starts.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import CaseError
+from .errors import CaseError, RockcutError
 from .inputs import (FIDELITIES, FIDELITY_FIELDS, FIELD_RATE_FIELDS, JOINT_FIELDS, LAYER_FIELDS, LAYER_SUBTABLES,
-                     MICRO_FIELDS, OPTIONAL_SETUP_SECTIONS, SETUP_SECTIONS, SIMULATION_FIELDS, SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS,
-                     STUDY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS)
-from .schema import check_table, unknown_key_message
+                     MICRO_FIELDS, MODEL_FIELDS, OPTIONAL_SETUP_SECTIONS, SETUP_SECTIONS, SIMULATION_FIELDS,
+                     SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS, STUDY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS)
+from .schema import Choice, check_table, unknown_key_message
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,7 @@ class Study:
     specimens: tuple            # Specimen rows of indentation.csv
     setups: dict                # checked setups.toml: pick, indentation, linear_cut, roadheader, fidelity
     default_layer: str = "b"
+    model_overrides: tuple = ()  # sorted (key, value) pairs of --model, already merged into setups["model"]
 
     def layer(self, name):
         if name not in self.layers:
@@ -259,16 +261,66 @@ def load_setups(path):
                                     f"unknown override: expected one of {', '.join(spec)}")
                 table[test] = check_table(path, f"fidelity.{level}.{test}.", table[test], partial)
         out["fidelity"][level] = table
-    model = out["model"]
-    if model.get("dem_slit_fraction") is not None and model.get("dem_bonds") != "flat_joint":
-        raise CaseError(path, "model.dem_slit_fraction", model["dem_slit_fraction"],
-                        f"only flat-joint bonds have slits: needs model.dem_bonds = \"flat_joint\" "
-                        f"(is {model.get('dem_bonds', 'brittle')!r})")
+    check_model(path, out["model"])
     lc = out["linear_cut"]
     if lc["steady_from_mm"] >= lc["travel_mm"]:
         raise CaseError(path, "linear_cut.steady_from_mm", lc["steady_from_mm"],
                         f"must be below linear_cut.travel_mm = {lc['travel_mm']}")
     return out
+
+
+def check_model(path, model):
+    """The rules of the [model] table that tie one switch to another (setups.toml and --model alike)."""
+    if model.get("dem_slit_fraction") is not None and model.get("dem_bonds") != "flat_joint":
+        raise CaseError(path, "model.dem_slit_fraction", model["dem_slit_fraction"],
+                        f"only flat-joint bonds have slits: needs model.dem_bonds = \"flat_joint\" "
+                        f"(is {model.get('dem_bonds', 'brittle')!r})")
+
+
+def parse_model(pairs):
+    """`["dem_bonds=flat_joint", "dem_slit_fraction=0.2"]` (the --model options) -> {key: checked value}.
+
+    A key must be one of setups.toml's [model] switches (inputs.MODEL_FIELDS), with a value its declaration
+    allows; anything else is refused with one line naming the option."""
+    out = {}
+    for text in pairs or ():
+        if "=" not in text:
+            raise RockcutError(f"--model {text!r}: expected KEY=VALUE, e.g. dem_bonds=flat_joint")
+        key, raw = (t.strip() for t in text.split("=", 1))
+        if key not in MODEL_FIELDS:
+            raise RockcutError(f"--model {key}: {unknown_key_message(key, MODEL_FIELDS)}")
+        if key in out:
+            raise RockcutError(f"--model {key}: given twice")
+        rule = MODEL_FIELDS[key]
+        value = raw
+        if not isinstance(rule, Choice):
+            try:
+                value = float(raw)
+            except ValueError:
+                value = raw
+        try:
+            out[key] = rule.check("--model", key, value)
+        except CaseError as exc:
+            raise RockcutError(f"--model {key}={raw}: {exc.allowed}") from None
+    return out
+
+
+def with_model(study, overrides):
+    """The study with some of its [model] switches replaced (`rockcut ... --model KEY=VALUE`).
+
+    The study's folder is left as it is: the switches given are merged over its setups.toml, checked together
+    as setups.toml's are, and kept in `model_overrides`, so that a batch's workers, which read the study from
+    its folder, apply the same ones (batch.Job.model) and every input hash covers them."""
+    overrides = dict(overrides or {})
+    if not overrides:
+        return study
+    model = {**study.setups.get("model", {}), **overrides}
+    try:
+        check_model("--model", model)
+    except CaseError as exc:
+        raise RockcutError(f"--model: {exc.field} = {exc.value!r}: {exc.allowed}") from None
+    pairs = tuple(sorted({**dict(study.model_overrides), **overrides}.items()))
+    return dataclasses.replace(study, setups={**study.setups, "model": model}, model_overrides=pairs)
 
 
 def load_study(folder):

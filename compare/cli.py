@@ -11,6 +11,7 @@
                 [--scheduler ADDRESS] [--workers N] [--no-render]
 run and compare also take --layers all|L,... and --seeds 0-4 (one batch through Dask, one summary table);
 run, calibrate and lab also take [--with COLUMN=VALUE]... [--mechanism NAME[=THETA]]...
+calibrate, run, lab, compare, diagnose and report also take [--model KEY=VALUE]... (setups.toml's [model] switches)
 
 Errors reach the user as one line and a non-zero exit status, never a traceback.
 """
@@ -29,13 +30,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _study_cmd(args):
-    from .case import load_study
     from .lab_tests import reduction_report
     from .runner import write_json
     from .provenance import provenance, utc_now
     from .study import format_reduction, format_table, paper_arithmetic, study_report
     started = utc_now()
-    study = load_study(args.study)
+    study = _load_study(args)
     rows = study_report(study)
     reduction = reduction_report(study)
     print(f"{study.name}: {len(rows)} layers, {len(study.specimens)} indentation specimens")
@@ -48,6 +48,30 @@ def _study_cmd(args):
         write_json(args.json, {"layers": rows, "provenance": provenance(None, None, started)}, "--json")
         print(f"wrote {args.json}")
     return 0
+
+
+def _load_study(args):
+    """The study folder, with the [model] switches of --model KEY=VALUE (if the command takes it) applied."""
+    from .case import load_study, parse_model, with_model
+    overrides = parse_model(getattr(args, "model", None))
+    _check_model_methods(overrides, _methods_of(args))
+    return with_model(load_study(args.study), overrides)
+
+
+def _methods_of(args):
+    if getattr(args, "method", None):
+        return [args.method]
+    return [m.strip() for m in (getattr(args, "methods", None) or "dem,fem").split(",")]
+
+
+def _check_model_methods(overrides, methods):
+    """A switch given on the command line must reach a method the command runs (a study file may hold both
+    solvers' switches, but an option that changes nothing is a mistake)."""
+    for key in overrides:
+        method = key.split("_", 1)[0]         # every [model] key is dem_... or fem_... (inputs.MODEL_FIELDS)
+        if method not in methods:
+            raise RockcutError(f"--model {key}: a switch of method {method}, and this command runs "
+                               f"{', '.join(methods)} only")
 
 
 def _conditions_and_mechanisms(args, study, solver=None):
@@ -77,9 +101,8 @@ def _init_cmd(args):
 
 
 def _calibrate_cmd(args):
-    from .case import load_study
     from .runner import calibrate_layer, solver_module
-    study = load_study(args.study)
+    study = _load_study(args)
     study.layer(args.layer)
     study.test_setup("linear_cut", args.fidelity)
     solver = solver_module(args.method)
@@ -106,9 +129,8 @@ def _batch_args(args, study):
 
 
 def _run_cmd(args):
-    from .case import load_study
     from .runner import run_test
-    study = load_study(args.study)
+    study = _load_study(args)
     batch = _batch_args(args, study)
     if batch is not None:
         from .report_batches import run_and_summarize
@@ -129,9 +151,8 @@ def _run_cmd(args):
 
 
 def _lab_cmd(args):
-    from .case import load_study
     from .runner import run_lab
-    study = load_study(args.study)
+    study = _load_study(args)
     conditions, mechanisms = _conditions_and_mechanisms(args, study)
     run_lab(study, args.layer, args.method, args.test, args.fidelity, args.out, args.seed,
             conditions=conditions, mechanisms=mechanisms, overwrite=args.overwrite)
@@ -167,10 +188,9 @@ def _mechanisms_cmd(args):
 
 
 def _compare_cmd(args):
-    from .case import load_study
     from .reconcile import reconcile_layer
     from .runner import check_run_args, solver_module
-    study = load_study(args.study)
+    study = _load_study(args)
     batch = _batch_args(args, study)
     methods = tuple(dict.fromkeys(args.methods.split(",")))
     tests = tuple(dict.fromkeys(args.tests.split(",")))
@@ -191,16 +211,19 @@ def _compare_cmd(args):
 
 
 def _diagnose_cmd(args):
+    from .case import parse_model
     from .diagnose import diagnose
+    model = parse_model(args.model)
+    _check_model_methods(model, [args.method])
     diagnose(args.study, args.measured, args.method, args.fidelity, args.out, scheduler=args.scheduler,
-             workers=args.workers, alpha=args.alpha, seed=args.seed, repeats=args.repeats, overwrite=args.overwrite)
+             workers=args.workers, alpha=args.alpha, seed=args.seed, repeats=args.repeats, overwrite=args.overwrite,
+             model=model)
     return 0
 
 def _report_cmd(args):
-    from .case import load_study
     from .report import build_report, parse_layers, parse_methods, parse_seeds
     from .runner import solver_module
-    study = load_study(args.study)
+    study = _load_study(args)
     layers = parse_layers(args.layers, study)
     methods = parse_methods(args.methods)
     seeds = parse_seeds(args.seeds)
@@ -208,7 +231,7 @@ def _report_cmd(args):
     for m in methods:
         solver_module(m)
     report = build_report(study.folder, layers, args.fidelity, methods, args.out, seeds, args.scheduler, args.workers,
-                          render=not args.no_render)
+                          render=not args.no_render, model=dict(study.model_overrides))
     return 0 if not report["batch"].get("interrupted") else _interrupted_status()
 
 
@@ -283,8 +306,14 @@ def build_parser():
                                                               "one worker per core)")
         q.add_argument("--workers", type=_workers, metavar="N", help="workers of the local cluster (default: one per core)")
 
+    def model_args(q):
+        q.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
+                       help="replace one of setups.toml's [model] switches for this command, e.g. "
+                            "dem_bonds=flat_joint (repeatable; the study's files are not changed; see docs/inputs.md)")
+
     def solver_args(q, method=True, batch=False):
         q.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
+        model_args(q)
         q.add_argument("--layer", required=not batch, metavar="L", help="layer name, e.g. b")
         if batch:
             q.add_argument("--layers", metavar="all|L,...", help="a batch over these layers (through Dask, with one "
@@ -366,6 +395,7 @@ def build_parser():
                                     "gain out of sample; writes DIR/diagnosis.json and DIR/diagnosis.html "
                                     "(docs/diagnosis.md).")
     dg.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
+    model_args(dg)
     dg.add_argument("measured", metavar="MEASURED.csv", help="measured rows (the layout of indentation.csv); "
                                                              "unknown columns are kept as candidate covariates")
     dg.add_argument("--method", required=True, choices=("dem", "fem"))
@@ -386,6 +416,7 @@ def build_parser():
                                      "figures and 3D renders embedded) and DIR/report.json (every number on the page), "
                                      "with each run's VTK snapshots as a ParaView time series under DIR/vtk/.")
     rep.add_argument("study", metavar="STUDY", help="study folder, e.g. cases/chuanyandong")
+    model_args(rep)
     rep.add_argument("--layers", metavar="all|L,...", help="layers (default: the study's default layer)")
     rep.add_argument("--fidelity", default="coarse", choices=("smoke", "coarse", "paper"),
                      help="resolution level (default coarse)")

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as st
 
-from .case import load_specimens, load_study
+from .case import load_specimens, load_study, with_model
 from .conditions import check_supported
 from .diagnose_cause import select
 from .diagnose_columns import build_columns
@@ -68,7 +68,8 @@ def default_repeats(method):
 
 def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, workers=None, alpha=0.05, seed=0,
              repeats=None, client=None, progress=True, n_perm=N_PERMUTATIONS, n_gain=GAIN_PERMUTATIONS, log=print,
-             write=True, overwrite=False):
+             write=True, overwrite=False, model=None):
+    """`model`: {key: value} of setups.toml's [model] switches to replace (the --model options)."""
     t0 = time.monotonic()
     started = utc_now()
     if not (isinstance(alpha, float) and 0.0 < alpha < 0.5):
@@ -77,11 +78,12 @@ def diagnose(study_dir, measured, method, fidelity, out_dir, *, scheduler=None, 
     repeats = default_repeats(method) if repeats is None else repeats
     if not (isinstance(repeats, int) and 1 <= repeats <= 20):
         raise RockcutError(f"--repeats {repeats!r}: expected an integer in [1, 20]")
-    study = load_study(study_dir)
+    study = with_model(load_study(study_dir), model)
     study.test_setup("indentation", fidelity)
     specimens = load_specimens(measured, study.layers, unknown_columns="keep")
+    switches = {"model": dict(study.model_overrides)} if study.model_overrides else {}  # none: the hash as before
     key = input_hash(study=str(Path(study_dir).resolve()), measured=Path(measured).read_text(), method=method,
-                     fidelity=fidelity, alpha=alpha, seed=seed, repeats=repeats)
+                     fidelity=fidelity, alpha=alpha, seed=seed, repeats=repeats, **switches)
     if write:
         _check_out(Path(out_dir), key, overwrite)
     if len(specimens) < 4:

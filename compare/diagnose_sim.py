@@ -72,7 +72,7 @@ class Simulator:
 
     def _job(self, layer, seed, conditions=None, mechanisms=None):
         return batch.Job.make("run", self.study.folder, layer, self.method, "indentation", self.fidelity, seed=seed,
-                              conditions=conditions, mechanisms=mechanisms)
+                              conditions=conditions, mechanisms=mechanisms, model=self.study.model_overrides)
 
     def run(self, jobs, role):
         """fmax_kn of each job (a failed run is a one-line error naming it; an interrupt stops, resumable)."""

@@ -12,7 +12,9 @@ each input is declared; a test fails when the two differ. "Goes to" says where a
 calibration target, `start.NAME` the start of a DEM calibration, `condition` a test condition (recorded;
 read by the mechanism that models it), `compare` compare's own use (metrics, classes, reconciliation),
 `description` text that changes nothing, `refused-unless-0` a value no solver models yet (any other value
-is refused naming the method). A key that is not listed is refused.
+is refused naming the method). A key that is not listed is refused. The `[model]` switches can also be given
+for one command as `--model KEY=VALUE` (calibrate, run, lab, compare, diagnose, report): the same rules check
+them, and the study's files are left as they are.
 
 """
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from . import figures, units
 from .batch import Job, cache_dir, cached, connect, job_key, run_batch
-from .case import load_study
+from .case import load_study, with_model
 from .classify import classify
 from .provenance import provenance, utc_now
 from .empirical import all_estimates
@@ -80,7 +80,7 @@ def parse_methods(text):
 
 
 def report_jobs(study, layers, methods, fidelity, seeds):
-    return [Job.make("run", study.folder, layer, m, t, fidelity, seed=s)
+    return [Job.make("run", study.folder, layer, m, t, fidelity, seed=s, model=study.model_overrides)
             for layer in layers for m in methods for t in TESTS for s in seeds]
 
 
@@ -94,7 +94,7 @@ def _velocity_runs(study, layer, methods, fidelity, test="linear_cut"):
     for m in methods:
         pts = []
         for v in (None, *(VELOCITIES if test == "linear_cut" else INDENTATION_VELOCITIES)):  # None: the set-up's
-            job = Job.make("run", study.folder, layer, m, test, fidelity, velocity=v)
+            job = Job.make("run", study.folder, layer, m, test, fidelity, velocity=v, model=study.model_overrides)
             try:
                 r = cached(job_key(job, study))
             except RockcutError:
@@ -330,11 +330,13 @@ def write_figures(folder, layer, pngs):
 
 
 def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "fem"), out="report", seeds=(0,),
-                 scheduler=None, workers=None, client=None, progress=True, render=True, log=print):
-    """Run (or take from the cache) every run of the report, then write out/report.json and out/report.html."""
+                 scheduler=None, workers=None, client=None, progress=True, render=True, log=print, model=None):
+    """Run (or take from the cache) every run of the report, then write out/report.json and out/report.html.
+
+    `model`: {key: value} of setups.toml's [model] switches to replace (the --model options)."""
     from .report_html import write_html
     from .report_summary import study_rows, summary_paragraph
-    study = load_study(study_folder)
+    study = with_model(load_study(study_folder), model)
     started = utc_now()
     layers = list(layers or [study.default_layer])
     for name in layers:
@@ -357,6 +359,7 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
                 cluster.close()
     by = {(e["job"].layer, e["job"].method, e["job"].test, e["job"].seed): e for e in entries}
     report = {"study": study.name, "folder": str(study.folder), "fidelity": fidelity, "methods": list(methods),
+              "model": dict(study.setups.get("model", {})), "model_overrides": dict(study.model_overrides),
               "seeds": list(seeds), "layers": {}, "batch": stats,
               "failed": [{"run": e["job"].label, "key": e["key"], "error": e["error"] or "not run (interrupted)"}
                          for e in entries if e["result"] is None]}

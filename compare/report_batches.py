@@ -17,7 +17,7 @@ SUMMARY = {"indentation": (("fmax_kn", "F-max kN"), ("depth_at_fmax_mm", "depth 
 
 
 def batch_jobs(study, layers, methods, tests, fidelity, seeds, velocity=None):
-    return [Job.make("run", study.folder, layer, m, t, fidelity, seed=s, velocity=velocity)
+    return [Job.make("run", study.folder, layer, m, t, fidelity, seed=s, velocity=velocity, model=study.model_overrides)
             for layer in layers for m in methods for t in tests for s in seeds]
 
 

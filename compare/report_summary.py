@@ -39,6 +39,9 @@ def summary_paragraph(report):
     parts = [f"{n} layer{'s' if n != 1 else ''} of {report['study']} at {report['fidelity']} fidelity, "
              f"{', '.join(SOLVER[m] for m in report['methods'])}, seed{'s' if len(report['seeds']) > 1 else ''} "
              f"{', '.join(map(str, report['seeds']))}."]
+    if report.get("model_overrides"):
+        parts.append("Model switches given with --model (over setups.toml): "
+                     + ", ".join(f"{k} = {v}" for k, v in report["model_overrides"].items()) + ".")
     for m in report["methods"]:
         inside, tried, match, classed = 0, 0, 0, 0
         for r in rows:

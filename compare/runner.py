@@ -244,7 +244,7 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     rel = {k: achieved[k] / target[k] - 1.0 for k in target}
     data = {
         "method": method, "layer": layer, "fidelity": fidelity, "seed": seed, "study": str(study.folder),
-        "resolution_mm": setup["resolution_mm"],
+        "model": dict(_model(study)), "resolution_mm": setup["resolution_mm"],
         "targets": target, **achieved, "rel_error": rel,
         "within_tolerance": all(abs(v) <= CALIBRATION_TOLERANCE for v in rel.values()),
         "tolerance": CALIBRATION_TOLERANCE,
@@ -533,7 +533,8 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     summary = {
         "method": method, "test": test, "layer": layer, "fidelity": fidelity, "seed": seed,
         "velocity_m_s": setup.velocity, "elastic": elastic,
-        "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), **metrics,
+        "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(_model(study)),
+        **metrics,
         "cracks_tensile": int(result.cracks_tensile[-1]) if len(result.cracks_tensile) else 0,
         "cracks_shear": int(result.cracks_shear[-1]) if len(result.cracks_shear) else 0,
         "n_bodies": int(result.n_bodies), "steps": int(result.steps), "wall_s": float(result.wall_s),
@@ -668,7 +669,7 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
             "peak_mpa": float(res.peak) / units.MPA,
             "e_gpa": young / units.GPA if math.isfinite(young) else None,
             "confining_stress_mpa": float(res.confining_stress) / units.MPA,
-            "conditions": conditions, "mechanisms": mechanisms_record(mechanisms),
+            "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(_model(study)),
             "lab": {"ucs_mpa": lay.ucs_mpa, "bts_mpa": lay.bts_mpa, "e_gpa": lay.e_gpa,
                     "softening_coefficient": lay.softening_coefficient},
             "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "within_tolerance")},
