@@ -19,7 +19,7 @@ from .errors import CaseError, RockcutError
 from .inputs import (FIDELITIES, FIDELITY_FIELDS, FIELD_RATE_FIELDS, JOINT_FIELDS, LAYER_FIELDS, LAYER_SUBTABLES,
                      MICRO_FIELDS, MODEL_FIELDS, OPTIONAL_SETUP_SECTIONS, SETUP_SECTIONS, SIMULATION_FIELDS,
                      SPECIMEN_FIELDS, SPECIMEN_PROPERTY_FIELDS, STUDY_FIELDS, INDENTATION_FIELDS, LINEAR_CUT_FIELDS)
-from .schema import Choice, check_table, unknown_key_message
+from .schema import check_option_value, check_table, unknown_key_message
 
 
 @dataclass(frozen=True)
@@ -291,17 +291,7 @@ def parse_model(pairs):
             raise RockcutError(f"--model {key}: {unknown_key_message(key, MODEL_FIELDS)}")
         if key in out:
             raise RockcutError(f"--model {key}: given twice")
-        rule = MODEL_FIELDS[key]
-        value = raw
-        if not isinstance(rule, Choice):
-            try:
-                value = float(raw)
-            except ValueError:
-                value = raw
-        try:
-            out[key] = rule.check("--model", key, value)
-        except CaseError as exc:
-            raise RockcutError(f"--model {key}={raw}: {exc.allowed}") from None
+        out[key] = check_option_value("--model", key, raw, MODEL_FIELDS[key])
     return out
 
 

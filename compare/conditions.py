@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import dataclasses
 
-from .errors import CaseError, RockcutError
+from .errors import RockcutError
 from .inputs import CONDITION_FIELDS, MECHANISMS
-from .schema import Choice
+from .schema import check_option_value
 
 
 def parse_conditions(pairs):
@@ -23,17 +23,7 @@ def parse_conditions(pairs):
         key, raw = (t.strip() for t in text.split("=", 1))
         if key not in CONDITION_FIELDS:
             raise RockcutError(f"--with {key}: unknown condition column: expected one of {', '.join(CONDITION_FIELDS)}")
-        rule = CONDITION_FIELDS[key]
-        value = raw
-        if not isinstance(rule, Choice):
-            try:
-                value = float(raw)
-            except ValueError:
-                value = raw
-        try:
-            out[key] = rule.check("--with", key, value)
-        except CaseError as exc:
-            raise RockcutError(f"--with {key}={raw}: {exc.allowed}") from None
+        out[key] = check_option_value("--with", key, raw, CONDITION_FIELDS[key])
     return out
 
 
@@ -53,14 +43,7 @@ def parse_mechanisms(texts):
             continue
         if mech.theta is None:
             raise RockcutError(f"--mechanism {name}={raw}: {name} has no parameter (give it as --mechanism {name})")
-        try:
-            value = float(raw)
-        except ValueError:
-            value = raw
-        try:
-            out[name] = mech.theta.rule().check("--mechanism", name, value)
-        except CaseError as exc:
-            raise RockcutError(f"--mechanism {name}={raw}: {mech.theta.name}: {exc.allowed}") from None
+        out[name] = check_option_value("--mechanism", name, raw, mech.theta.rule(), label=mech.theta.name)
     return out
 
 

@@ -14,7 +14,7 @@ import difflib
 import math
 from dataclasses import dataclass
 
-from .errors import CaseError
+from .errors import CaseError, RockcutError
 
 
 @dataclass(frozen=True)
@@ -168,3 +168,18 @@ def _describe(rule):
     if isinstance(rule, Vector):
         return f"a list of {rule.length} numbers, each {rule.item.allowed()}"
     return "a non-empty text"
+
+
+def check_option_value(option, key, raw, rule, label=None):
+    """A command-line value `raw` (text) of `option KEY=VALUE` checked by its declaration: a number where the
+    rule wants one; refused with one line naming the option, the key, the text given and what is allowed."""
+    value = raw
+    if not isinstance(rule, Choice):
+        try:
+            value = float(raw)
+        except ValueError:
+            pass
+    try:
+        return rule.check(option, key, value)
+    except CaseError as exc:
+        raise RockcutError(f"{option} {key}={raw}: {label + ': ' if label else ''}{exc.allowed}") from None
