@@ -10,6 +10,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 import time
 import zipfile
 from pathlib import Path
@@ -173,6 +174,15 @@ def _calibration_key(study, layer, method, fidelity, seed, solver):
     return f"{study.folder.resolve().name}-{layer}-{method}-{fidelity}-s{seed}-{digest}.json", digest
 
 
+def _read_umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _read_umask()      # read once, at import: os.umask sets as it reads, and a worker has many threads
+
+
 def _atomic_write(path, write, option):
     """Write through a temporary file beside the target, then rename: a half-written file never replaces a
     good one. A symlink's target is written (the link stays); a path that is not a regular file is refused.
@@ -181,17 +191,25 @@ def _atomic_write(path, write, option):
     target = path.resolve() if path.is_symlink() else path
     if target.exists() and not target.is_file():
         raise RockcutError(f"{option} {path}: not a regular file (give the path of a file to write)")
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    tmp = None
     try:
-        with open(tmp, "w", newline="") as fh:
+        # a name of its own for each writer: two threads of one Dask worker can write the same cache entry at once
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        with os.fdopen(fd, "w", newline="") as fh:
             write(fh)
+        os.chmod(tmp, 0o666 & ~_UMASK)      # mkstemp makes it private; a result is not
         os.replace(tmp, target)
     except OSError as exc:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
         raise RockcutError(f"{option} {path}: cannot write: {exc.strerror or exc}") from None
+    except BaseException:      # Ctrl-C or a bug in the writer: the target is untouched, and no temporary is left
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def write_json(path, data, option="--out"):

@@ -11,7 +11,7 @@ from conftest import STUDY
 @pytest.fixture
 def client():
     from distributed import Client
-    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=":0")
     yield c
     c.close()
 
@@ -112,7 +112,7 @@ def test_the_longest_jobs_start_first(fake, monkeypatch):
     monkeypatch.setattr(batch, "_execute", recording)
     jobs = [batch.Job.make("run", STUDY, layer, "dem", test, "smoke")
             for layer in ("b", "aD") for test in ("indentation", "linear_cut")]
-    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as one:
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as one:
         results, stats = batch.run_batch(jobs, client=one, progress=False)
     assert stats["failed"] == 0 and stats["calibrations"] == 2
     runs = sorted((j for j in jobs if j.layer == "aD"), key=lambda j: -run_cost(j, study))
@@ -177,7 +177,7 @@ def test_a_worker_that_joins_later_gets_work(fake, monkeypatch):
     from compare import runner
     for s in (0, 1):      # calibrated beforehand: the two runs are the batch's only jobs
         runner.calibration(load_study(STUDY), "b", "dem", "smoke", s, log=lambda *a: None)
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster, \
             Client(cluster) as c:
         threading.Timer(0.3, lambda: cluster.scale(2)).start()
         results, stats = batch.run_batch(jobs, client=c, progress=False)

@@ -95,7 +95,7 @@ def fake(monkeypatch, tmp_path):
 @pytest.fixture(scope="module")
 def client():
     from distributed import Client
-    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=":0")
     yield c
     c.close()
 
@@ -211,7 +211,7 @@ def test_a_failed_run_is_one_line_and_the_next_diagnosis_resumes_from_the_cache(
     # the next command (its own cluster: a client that retried the same key would get the old error back from
     # its scheduler, see the report) runs only what did not finish
     from distributed import Client
-    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as fresh:
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as fresh:
         rep = diagnose(STUDY, data, "dem", "smoke", tmp_path / "out", **{**kw, "client": fresh})
     # the baseline and the grid's other thetas finished the first time: only the failed runs are run again
     assert rep["runs"]["baseline"] == 0 and rep["runs"]["extension_grid"] == 8

@@ -33,7 +33,7 @@ def fake(monkeypatch, tmp_path):
 def cluster():
     # an in-process cluster, so that its workers see the stand-in mapped in; the command reaches it by address
     from distributed import Client
-    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=":0")
     yield c
     c.close()
 
@@ -102,7 +102,7 @@ def test_femcut_smoke_diagnosis_names_moisture(tmp_path, monkeypatch, warm_kerne
     from distributed import Client, LocalCluster
     env = {**os.environ, "NUMBA_NUM_THREADS": "1", "ROCKCUT_CACHE": str(tmp_path / "truth-cache")}
     monkeypatch.setenv("ROCKCUT_CACHE", env["ROCKCUT_CACHE"])
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env={"NUMBA_NUM_THREADS": "1"})
     try:
         with Client(cluster) as c:

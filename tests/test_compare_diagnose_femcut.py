@@ -40,7 +40,7 @@ def cluster_client(tmp_path_factory, warm_kernels):
     from distributed import Client, LocalCluster
     # a worker that calibrates also keeps the calibration in its own cache: a private one, so that nothing
     # leaks into the session's cache that later tests start from
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
                                 "ROCKCUT_CACHE": str(tmp_path_factory.mktemp("worker-cache"))})
     with Client(cluster) as c:

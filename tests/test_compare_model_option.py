@@ -90,7 +90,7 @@ def test_the_command_line_takes_model_and_leaves_the_study_unchanged(fake, tmp_p
 @pytest.fixture
 def client():
     from distributed import Client
-    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=2, dashboard_address=":0")
     yield c
     c.close()
 

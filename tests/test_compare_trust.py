@@ -137,6 +137,44 @@ def test_a_failed_write_leaves_no_temporary(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_two_threads_writing_one_file_at_once_both_succeed(tmp_path):
+    """Two threads of one Dask worker can calibrate the same layer at once and write the same cache entry.
+    The barrier holds both inside their write, so each has opened its temporary before either renames."""
+    import threading
+    both_open = threading.Barrier(2, timeout=10)
+    errors = []
+
+    def write(fh):
+        both_open.wait()
+        fh.write("{}\n")
+
+    def writer():
+        try:
+            runner._atomic_write(tmp_path / "entry.json", write, "--out")
+        except Exception as exc:      # noqa: BLE001 -- the test reports whatever a writer raised
+            errors.append(exc)
+    threads = [threading.Thread(target=writer) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert [p.name for p in tmp_path.iterdir()] == ["entry.json"]
+    assert (tmp_path / "entry.json").stat().st_mode & 0o777 == 0o666 & ~runner._UMASK
+
+
+def test_an_interrupted_write_leaves_the_target_and_no_temporary(tmp_path, monkeypatch):
+    target = tmp_path / "result.json"
+    target.write_text('{"kept": 1}\n')
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(runner.json, "dump", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        runner.write_json(target, {"a": 1})
+    assert [p.name for p in tmp_path.iterdir()] == ["result.json"] and json.loads(target.read_text()) == {"kept": 1}
+
+
 # ------------------------------------------------------------------ what must be printed
 def test_missing_chip_and_calibration_miss_are_printed(study, fake, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(fake, "calibrate", lambda **kw: fake.Calibration(
