@@ -22,7 +22,7 @@ from .classify import classify
 from .provenance import provenance, utc_now
 from .empirical import all_estimates
 from .errors import RockcutError
-from .report_causes import reconcile_rows
+from .report_causes import chipping_number, reconcile_rows
 from .report_uncertainty import linear_cut as linear_cut_uncertainty
 from .report_uncertainty import over_seeds
 from .report_vtk import snapshots, write_pvd
@@ -234,6 +234,16 @@ def _per_method(study, layer, method, fidelity, seeds, by, out, render):
     return got
 
 
+def lab_chipping_numbers(study, edge_mm):
+    """{layer: the mean measured F-max / (BTS d^2)} over the study's layers with indentation specimens."""
+    out = {}
+    for name, lay in study.layers.items():
+        specimens = [s.fmax_kn for s in study.specimens_of(name)]
+        if specimens:
+            out[name] = chipping_number(describe(specimens).mean, lay.bts_mpa, edge_mm)
+    return out
+
+
 def _layer(study, layer, methods, fidelity, seeds, by, out, render):
     lay = study.layer(layer)
     specimens = [s.fmax_kn for s in study.specimens_of(layer)]
@@ -258,6 +268,7 @@ def _layer(study, layer, methods, fidelity, seeds, by, out, render):
             "joint_spacing_mm": lay.densest_joint_spacing_mm if lay.joint_sets else None,
             "joint_level": lay.properties.get("joint_spacing_level"),
             "energy_transfer_ratio": rh["energy_transfer_ratio"], "cutting_power_kw": rh["cutting_power_kw"],
+            "lab_chipping_numbers": lab_chipping_numbers(study, ind_setup["edge_distance_mm"]),
             "methods": {}}
     est = all_estimates(lay.bts_mpa * units.MPA, lay.ucs_mpa * units.MPA, lc_setup["depth_of_cut_mm"] * units.MM,
                         pick["tip_angle_deg"], pick["friction"])

@@ -108,12 +108,49 @@ def _indentation_causes(m, ld, value, ref):
         out.append(f"no chip separated within the test's {ld['indentation_depth_mm']:g} mm, so F-max "
                    f"{value:.2f} kN is the curve's maximum, not a chipping force")
     out += _input_calibration_causes(m, ld)
+    out += _chipping_causes(m, ld, value)
     out += _resolution_causes(m, ld, "indentation")
     if _ok(value) and _ok(ref) and value > ref and not _input_calibration_causes(m, ld) and ld.get("joint_spacing_mm"):
         out.append(f"{SOLVER[m]}'s rock is homogeneous and unjointed, while the layer's densest joint set is "
                    f"{ld['joint_spacing_mm']:g} mm apart ('{ld['joint_level']}'), within reach of a chip from "
                    f"the {ld['edge_distance_mm']:g} mm edge; the lab's chips may follow joints")
     return out
+
+
+def chipping_number(fmax_kn, bts_mpa, edge_mm):
+    """F-max / (BTS d^2), d the indentation's edge distance: the force in units of the force that breaks a chip of
+    size d out in tension. A model whose chips break in tension gives about one number whatever the rock's
+    strength; a layer whose specimens need much less per unit BTS than the others chips by something else."""
+    if not (_ok(fmax_kn) and _ok(bts_mpa) and _ok(edge_mm)) or bts_mpa <= 0 or edge_mm <= 0:
+        return None
+    return fmax_kn * 1e3 / (bts_mpa * edge_mm ** 2)
+
+
+def _chipping_causes(m, ld, value):
+    """Compare this layer's lab chipping number with the study's other layers and with the model's own (its F-max
+    over the BTS it was calibrated to). Said only when this layer's lab number lies outside the other layers'."""
+    lab = ld.get("lab_chipping_numbers") or {}
+    here = lab.get(ld.get("layer"))
+    others = [v for k, v in lab.items() if k != ld.get("layer") and _ok(v)]
+    bts = (ld["methods"][m].get("calibration") or {}).get("bts_mpa")
+    own = chipping_number(value, bts, ld["edge_distance_mm"])
+    if not (_ok(here) and _ok(own)) or len(others) < 2:
+        return []
+    lo, hi = min(others), max(others)
+    d = f"BTS d^2 (d the {ld['edge_distance_mm']:g} mm edge distance)"
+    if lo <= here <= hi:
+        if own < lo or own > hi:
+            return [f"{SOLVER[m]}'s F-max is {own:.1f} x its own {d}, outside the {lo:.1f}-{hi:.1f} of the lab's "
+                    f"layers (this one {here:.1f}): its chip needs {'more' if own > hi else 'less'} force per unit "
+                    f"tensile strength than any layer's specimens"]
+        return []
+    side = "less" if here < lo else "more"
+    fits = lo <= own <= hi
+    return [f"this layer's specimens chipped at {here:.1f} x {d}, {side} than the study's other layers "
+            f"({lo:.1f}-{hi:.1f}); {SOLVER[m]}'s F-max is {own:.1f} x its own BTS d^2"
+            + (", inside the other layers' range: the model chips as the other layers' rock does, and this layer's "
+               "specimens broke at a force their tensile strength does not explain (a flaw, a bedding plane, or a "
+               "BTS that does not represent them)" if fits else "")]
 
 
 def _volume_causes(m, ld, value, ref, lc):
@@ -229,6 +266,18 @@ def reconcile_rows(ld):
                      f"Table 4 (n = {meas['n']})", f"95 % CI of the mean {lo:.2f}-{hi:.2f} kN" if _ok(lo) else "n < 2: no CI",
                      vals, lambda v, u: _beyond_interval(v, None, lo, hi) if _ok(lo) else _beyond_point(v, None, meas["mean"]),
                      lambda m, v: _indentation_causes(m, ld, v, meas["mean"])))
+    d = ld["edge_distance_mm"]
+    n_lab = (ld.get("lab_chipping_numbers") or {}).get(ld.get("layer"))
+    if _ok(n_lab):
+        n_lo, n_hi = (chipping_number(x, lab.get("bts_mpa"), d) for x in (lo, hi))
+        own = {m: chipping_number(v, (ld["methods"][m].get("calibration") or {}).get("bts_mpa"), d)
+               for m, v in vals.items()}
+        rows.append(_row("indentation", "chipping_number", f"F-max / (BTS d^2), d the {d:g} mm edge distance, each "
+                         "with its own BTS", "-", n_lab, "Table 4 over Table 3's BTS",
+                         f"the F-max CI over BTS d^2: {n_lo:.2f}-{n_hi:.2f}" if _ok(n_lo) else "n < 2: no CI", own,
+                         lambda v, u: _beyond_interval(v, None, n_lo, n_hi) if _ok(n_lo) else _beyond_point(v, None, n_lab),
+                         lambda m, v: _chipping_causes(m, ld, vals[m]) or
+                         [f"{SOLVER[m]}'s chip takes {v / n_lab:.2f}x the lab's force per unit tensile strength"]))
     ref = ld.get("paper") or {}
     lcs = {m: ld["methods"][m].get("linear_cut") for m in ms if ld["methods"][m].get("linear_cut")}
     if lcs:

@@ -72,6 +72,8 @@ def summary_paragraph(report):
     explained = unexplained = 0
     for ld in report["layers"].values():
         for row in ld["reconciliation"]:
+            if row["quantity"] == "chipping_number":
+                continue     # the F-max row over a constant: its difference is the F-max row's, counted there
             for m, c in row["causes"].items():
                 if c and c[0].startswith("no cause found"):
                     unexplained += 1
@@ -80,7 +82,7 @@ def summary_paragraph(report):
     big = []
     for name, ld in report["layers"].items():
         for row in ld["reconciliation"]:
-            if row["section"] in ("calibration", "field") or row["quantity"] in ("fside_mean_kn", "icr_m3_h"):
+            if row["section"] in ("calibration", "field") or row["quantity"] in ("fside_mean_kn", "icr_m3_h", "chipping_number"):
                 continue     # calibration is its own table; a near-zero side force has no ratio; ICR follows SE
             for m, v in row["methods"].items():
                 if v.get("beyond_scatter") and _ok(v.get("rel")) and v["rel"] > -1.0:

@@ -127,6 +127,51 @@ def test_causes_are_built_from_the_numbers_and_only_where_they_hold():
     assert any("unjointed" in c and "133 mm" in c for c in ind["causes"]["dem"])
 
 
+def test_a_layer_that_chips_below_its_tensile_strength_is_named(study):
+    """Table 4's layer a chipped at 2.0 BTS d^2 where the other four layers needed 3.4-5.9: a model holding the
+    others' number (4.6 here, a's F-max 4.14 kN over a calibrated BTS of 11.0 MPa) is named as doing so."""
+    from compare.report import lab_chipping_numbers
+    from compare.report_causes import chipping_number, reconcile_rows
+    numbers = lab_chipping_numbers(study, 9.0)
+    assert numbers["a"] == pytest.approx(1.856 * 1e3 / (11.21 * 81.0), rel=1e-3)
+    assert sorted(numbers, key=numbers.get) == ["a", "aD", "b", "bD", "bU"]
+    ld = _layer_data(0.094, 0.0, dem_fmax=4.14)
+    a_cal = {"ucs_mpa": 73.5, "bts_mpa": 11.0, "e_gpa": 8.2, "targets": {"ucs_mpa": 72.61, "bts_mpa": 11.21, "e_gpa": 8.5}}
+    ld.update(layer="a", lab={"ucs_mpa": 72.61, "bts_mpa": 11.21, "e_gpa": 8.5},
+              measured={"mean": 1.856, "ci95": [1.12, 2.59], "n": 5}, lab_chipping_numbers=numbers)
+    ld["methods"]["dem"]["calibration"] = ld["methods"]["fem"]["calibration"] = a_cal
+    ld["methods"]["fem"]["indentation"]["fmax_kn"] = 2.0
+    rows = {(r["section"], r["quantity"]): r for r in reconcile_rows(ld)}
+    ind, chip = rows[("indentation", "fmax_kn")], rows[("indentation", "chipping_number")]
+    said = " ".join(ind["causes"]["dem"])
+    assert "chipped at 2.0 x BTS d^2" in said and "(3.4-5.9)" in said and "4.6 x its own BTS d^2, inside" in said
+    assert chip["methods"]["dem"]["value"] == pytest.approx(chipping_number(4.14, 11.0, 9.0))
+    assert chip["methods"]["dem"]["beyond_scatter"] and not chip["methods"]["fem"]["beyond_scatter"]
+    assert "fem" not in ind["causes"]           # inside the CI: no cause is asked for
+    # a model far above every layer's number is named for that, not for the layer's oddity
+    ld["methods"]["dem"]["indentation"]["fmax_kn"] = 8.0
+    said = " ".join({(r["section"], r["quantity"]): r for r in reconcile_rows(ld)}[("indentation", "fmax_kn")]
+                    ["causes"]["dem"])
+    assert "chipped at 2.0" in said and ", inside" not in said
+    # on a layer inside the others' range, the model's own number outside it is what is said
+    ld.update(layer="b", lab={"ucs_mpa": 21.35, "bts_mpa": 4.13, "e_gpa": 3.1},
+              measured={"mean": 1.468, "ci95": [0.75, 2.19], "n": 5})
+    ld["methods"]["dem"]["calibration"] = {"ucs_mpa": 21.0, "bts_mpa": 4.1, "e_gpa": 3.1,
+                                           "targets": {"ucs_mpa": 21.35, "bts_mpa": 4.13, "e_gpa": 3.1}}
+    ld["methods"]["dem"]["indentation"]["fmax_kn"] = 0.5
+    said = " ".join({(r["section"], r["quantity"]): r for r in reconcile_rows(ld)}[("indentation", "fmax_kn")]
+                    ["causes"]["dem"])
+    assert "1.5 x its own BTS d^2 (d the 9 mm edge distance), outside the 2.0-5.9" in said and "less force" in said
+    # bU's specimens needed more per unit BTS than any other layer's
+    ld.update(layer="bU", lab={"ucs_mpa": 45.37, "bts_mpa": 4.63, "e_gpa": 7.5},
+              measured={"mean": 2.224, "ci95": [1.64, 2.81], "n": 5})
+    ld["methods"]["dem"]["calibration"] = dict(ld["methods"]["dem"]["calibration"], bts_mpa=4.63)
+    ld["methods"]["dem"]["indentation"]["fmax_kn"] = 1.0
+    said = " ".join({(r["section"], r["quantity"]): r for r in reconcile_rows(ld)}[("indentation", "fmax_kn")]
+                    ["causes"]["dem"])
+    assert "chipped at 5.9 x BTS d^2" in said and "more than the study's other layers (2.0-4.8)" in said
+
+
 def test_render_never_raises_and_draws_a_femcut_snapshot(tmp_path):
     import meshio
     from compare.report_render import render_run
