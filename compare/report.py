@@ -22,7 +22,8 @@ from .classify import classify
 from .provenance import provenance, utc_now
 from .empirical import all_estimates
 from .errors import RockcutError
-from .report_causes import chipping_number, reconcile_rows
+from .chipping import lab_chipping, uniform_windows
+from .report_causes import reconcile_rows
 from .report_uncertainty import linear_cut as linear_cut_uncertainty
 from .report_uncertainty import over_seeds
 from .report_vtk import snapshots, write_pvd
@@ -234,16 +235,6 @@ def _per_method(study, layer, method, fidelity, seeds, by, out, render):
     return got
 
 
-def lab_chipping_numbers(study, edge_mm):
-    """{layer: the mean measured F-max / (BTS d^2)} over the study's layers with indentation specimens."""
-    out = {}
-    for name, lay in study.layers.items():
-        specimens = [s.fmax_kn for s in study.specimens_of(name)]
-        if specimens:
-            out[name] = chipping_number(describe(specimens).mean, lay.bts_mpa, edge_mm)
-    return out
-
-
 def _layer(study, layer, methods, fidelity, seeds, by, out, render):
     lay = study.layer(layer)
     specimens = [s.fmax_kn for s in study.specimens_of(layer)]
@@ -268,7 +259,7 @@ def _layer(study, layer, methods, fidelity, seeds, by, out, render):
             "joint_spacing_mm": lay.densest_joint_spacing_mm if lay.joint_sets else None,
             "joint_level": lay.properties.get("joint_spacing_level"),
             "energy_transfer_ratio": rh["energy_transfer_ratio"], "cutting_power_kw": rh["cutting_power_kw"],
-            "lab_chipping_numbers": lab_chipping_numbers(study, ind_setup["edge_distance_mm"]),
+            "lab_chipping_numbers": {k: n for k, (n, _) in lab_chipping(study, ind_setup["edge_distance_mm"]).items()},
             "methods": {}}
     est = all_estimates(lay.bts_mpa * units.MPA, lay.ucs_mpa * units.MPA, lc_setup["depth_of_cut_mm"] * units.MM,
                         pick["tip_angle_deg"], pick["friction"])
@@ -388,6 +379,9 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
         report["partial"] = ("interrupted: the runs listed under failed as 'not run (interrupted)' are missing; the "
                              "same command resumes from the cache")
     report["provenance"] = provenance(None, None, started)
+    edge = study.test_setup("indentation", fidelity)["edge_distance_mm"]
+    report["chipping_windows"] = {"edge_distance_mm": edge, "windows": [
+        {"layers": names, "n_low": lo, "n_high": hi} for names, (lo, hi) in uniform_windows(lab_chipping(study, edge))]}
     report["table"] = study_rows(report)
     report["summary"] = summary_paragraph(report)
     write_json(out / "report.json", report)

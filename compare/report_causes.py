@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+from .chipping import chipping_number
+
 POINT_TOLERANCE = 0.10
 SOLVER = {"dem": "demcut", "fem": "femcut"}
 LINEAR_CUT = (("fmax_kn", "F-bar-max", "kN"), ("fmean_kn", "mean cutting force Fc", "kN"),
@@ -115,15 +117,6 @@ def _indentation_causes(m, ld, value, ref):
                    f"{ld['joint_spacing_mm']:g} mm apart ('{ld['joint_level']}'), within reach of a chip from "
                    f"the {ld['edge_distance_mm']:g} mm edge; the lab's chips may follow joints")
     return out
-
-
-def chipping_number(fmax_kn, bts_mpa, edge_mm):
-    """F-max / (BTS d^2), d the indentation's edge distance: the force in units of the force that breaks a chip of
-    size d out in tension. A model whose chips break in tension gives about one number whatever the rock's
-    strength; a layer whose specimens need much less per unit BTS than the others chips by something else."""
-    if not (_ok(fmax_kn) and _ok(bts_mpa) and _ok(edge_mm)) or bts_mpa <= 0 or edge_mm <= 0:
-        return None
-    return fmax_kn * 1e3 / (bts_mpa * edge_mm ** 2)
 
 
 def _chipping_causes(m, ld, value):

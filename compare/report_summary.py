@@ -69,6 +69,14 @@ def summary_paragraph(report):
                 field = f" (field {r['field_icr_m3_h']:g} m3/h)" if _ok(r.get("field_icr_m3_h")) else ""
                 parts.append(f"Layer {r['layer']}, {SOLVER[m]}: SE {v['se_kwh_m3']:.1f} kWh/m3 against the paper's "
                              f"{r['published_se_kwh_m3']:g}{icr}{field}.")
+    win = (report.get("chipping_windows") or {}).get("windows") or []
+    if win and len(win[0]["layers"]) > 1:
+        k = len(win[0]["layers"])
+        said = " or ".join(f"{w['n_low']:.2f}-{w['n_high']:.2f} ({', '.join(w['layers'])})" for w in win)
+        parts.append(f"Over the study's measured layers, a model whose indentation F-max is one number N times BTS d^2 "
+                     f"(d the {report['chipping_windows']['edge_distance_mm']:g} mm edge distance; a chip broken out "
+                     f"in tension) can put at most {k} layer{'s' if k != 1 else ''} inside the lab's 95 % CIs, with N in "
+                     f"{said}; each method's N is in the reconciliation tables.")
     explained = unexplained = 0
     for ld in report["layers"].values():
         for row in ld["reconciliation"]:

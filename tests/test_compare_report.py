@@ -130,9 +130,9 @@ def test_causes_are_built_from_the_numbers_and_only_where_they_hold():
 def test_a_layer_that_chips_below_its_tensile_strength_is_named(study):
     """Table 4's layer a chipped at 2.0 BTS d^2 where the other four layers needed 3.4-5.9: a model holding the
     others' number (4.6 here, a's F-max 4.14 kN over a calibrated BTS of 11.0 MPa) is named as doing so."""
-    from compare.report import lab_chipping_numbers
-    from compare.report_causes import chipping_number, reconcile_rows
-    numbers = lab_chipping_numbers(study, 9.0)
+    from compare.chipping import chipping_number, lab_chipping
+    from compare.report_causes import reconcile_rows
+    numbers = {k: n for k, (n, _) in lab_chipping(study, 9.0).items()}
     assert numbers["a"] == pytest.approx(1.856 * 1e3 / (11.21 * 81.0), rel=1e-3)
     assert sorted(numbers, key=numbers.get) == ["a", "aD", "b", "bD", "bU"]
     ld = _layer_data(0.094, 0.0, dem_fmax=4.14)
@@ -170,6 +170,21 @@ def test_a_layer_that_chips_below_its_tensile_strength_is_named(study):
     said = " ".join({(r["section"], r["quantity"]): r for r in reconcile_rows(ld)}[("indentation", "fmax_kn")]
                     ["causes"]["dem"])
     assert "chipped at 5.9 x BTS d^2" in said and "more than the study's other layers (2.0-4.8)" in said
+
+
+def test_one_chipping_number_fits_four_layers_of_table_4_at_most(study):
+    """The CIs of Table 4 over BTS d^2: bU 4.36-7.50, b 2.23-6.55, bD 2.08-7.54, a 1.23-2.86, aD 2.16-4.66. One
+    number fits four of them in two ways, and no number fits all five."""
+    from compare.chipping import lab_chipping, uniform_windows
+    lab = lab_chipping(study, 9.0)
+    assert lab["a"][1] == pytest.approx((1.23, 2.86), abs=0.005)
+    windows = uniform_windows(lab)
+    assert [(names, [round(x, 2) for x in w]) for names, w in windows] == [
+        (["bU", "b", "bD", "aD"], [4.36, 4.66]), (["b", "bD", "a", "aD"], [2.23, 2.86])]
+    # a layer measured once has no CI, and takes no part
+    one = {"x": (3.0, None), "y": (2.0, (1.0, 2.5)), "z": (4.0, (3.0, 5.0))}
+    assert uniform_windows(one) == [(["y"], (1.0, 2.5)), (["z"], (3.0, 5.0))]
+    assert uniform_windows({}) == []
 
 
 def test_render_never_raises_and_draws_a_femcut_snapshot(tmp_path):
@@ -218,6 +233,8 @@ def test_a_whole_report_on_the_stand_in_solver(fake, client, tmp_path, monkeypat
     assert base64.b64encode(files["b_indentation.png"]).decode("ascii") in imgs
     assert [r["layer"] for r in data["table"]] == ["b", "a"]
     assert data["summary"] and "2 layers" in data["summary"]
+    assert "can put at most 4 layers inside the lab's 95 % CIs, with N in 4.36-4.66 (bU, b, bD, aD) or 2.23-2.86" in \
+        data["summary"] and data["chipping_windows"]["edge_distance_mm"] == 9.0
     failed = {f["run"] for f in data["failed"]}
     assert failed == {"dem indentation b smoke s1", "fem indentation b smoke s1"}
     assert "solver blew up" in page and "dem indentation b smoke s1" in page

@@ -1,0 +1,50 @@
+"""The indentation's chipping number N = F-max / (BTS d^2), d the distance from the pick to the near free face.
+
+N is the force in units of the force that breaks a chip of size d out of the block in tension. A model whose
+chips break in tension gives about one N whatever the rock's strength, so the lab's N across a study's layers
+says what such a model can match at best: the values of N that lie inside several layers' confidence intervals
+at once (each layer's 95 % CI of the mean F-max, over its BTS d^2).
+"""
+from __future__ import annotations
+
+import math
+from itertools import combinations
+
+from .stats import describe
+
+
+def chipping_number(fmax_kn, bts_mpa, edge_mm):
+    """F-max / (BTS d^2), or None where an input is missing or not positive. kN, MPa and mm in; a pure number."""
+    vals = (fmax_kn, bts_mpa, edge_mm)
+    if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in vals) or bts_mpa <= 0 or edge_mm <= 0:
+        return None
+    return fmax_kn * 1e3 / (bts_mpa * edge_mm ** 2)
+
+
+def lab_chipping(study, edge_mm):
+    """{layer: (N of the mean, (N of the CI's ends))} over the study's layers with indentation specimens; the CI's
+    ends are None with fewer than two specimens."""
+    out = {}
+    for name, lay in study.layers.items():
+        specimens = [s.fmax_kn for s in study.specimens_of(name)]
+        if not specimens:
+            continue
+        d = describe(specimens)
+        ci = tuple(chipping_number(x, lay.bts_mpa, edge_mm) for x in d.ci95)
+        out[name] = (chipping_number(d.mean, lay.bts_mpa, edge_mm), ci if None not in ci else None)
+    return out
+
+
+def uniform_windows(lab):
+    """The most layers one N can put inside their CIs, and where: [(layers inside, (N low, N high))], every window
+    of that largest count, from `lab_chipping`'s output. Empty when no layer has a CI."""
+    cis = {k: ci for k, (_, ci) in lab.items() if ci is not None}
+    for k in range(len(cis), 0, -1):
+        found = []
+        for names in combinations(cis, k):
+            lo, hi = max(cis[n][0] for n in names), min(cis[n][1] for n in names)
+            if lo <= hi:
+                found.append((list(names), (lo, hi)))
+        if found:
+            return found
+    return []
