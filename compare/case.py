@@ -72,6 +72,11 @@ class Study:
                             f"no such layer: expected one of {', '.join(self.layers)}")
         return self.layers[name]
 
+    @property
+    def model(self):
+        """The [model] switches of setups.toml with --model applied (empty when the study has none)."""
+        return self.setups.get("model", {})
+
     def specimens_of(self, layer):
         return [s for s in self.specimens if s.layer == layer]
 
@@ -304,7 +309,7 @@ def with_model(study, overrides):
     overrides = dict(overrides or {})
     if not overrides:
         return study
-    model = {**study.setups.get("model", {}), **overrides}
+    model = {**study.model, **overrides}
     try:
         check_model("--model", model)
     except CaseError as exc:

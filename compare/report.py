@@ -361,7 +361,7 @@ def build_report(study_folder, layers=None, fidelity="coarse", methods=("dem", "
                 cluster.close()
     by = {(e["job"].layer, e["job"].method, e["job"].test, e["job"].seed): e for e in entries}
     report = {"study": study.name, "folder": str(study.folder), "fidelity": fidelity, "methods": list(methods),
-              "model": dict(study.setups.get("model", {})), "model_overrides": dict(study.model_overrides),
+              "model": dict(study.model), "model_overrides": dict(study.model_overrides),
               "seeds": list(seeds), "layers": {}, "batch": stats,
               "failed": [{"run": e["job"].label, "key": e["key"], "error": e["error"] or "not run (interrupted)"}
                          for e in entries if e["result"] is None]}

@@ -92,20 +92,20 @@ def calibration_inputs(study, layer, solver, fidelity):
     """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
     lay = study.layer(layer)
     targets = lab_targets(lay)
-    if solver.__name__ == "demcut" and _model(study).get("dem_bonds", "brittle") in ("brittle", "flat_joint"):
+    if solver.__name__ == "demcut" and study.model.get("dem_bonds", "brittle") in ("brittle", "flat_joint"):
         targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond, or flat joints
     micro = micro_properties_si(lay)
     start = None
     if micro is not None and hasattr(solver, "material_from_micro_properties"):
         start = solver.material_from_micro_properties(micro, targets)
-    if solver.__name__ == "demcut" and _model(study).get("dem_bond_friction", "start") == "fitted":
+    if solver.__name__ == "demcut" and study.model.get("dem_bond_friction", "start") == "fitted":
         targets["fit_friction_angle"] = True  # the bonds' friction angle fitted to the layer's, with a triaxial
     contacts = _dem_contacts(study) if solver.__name__ == "demcut" else {}
-    if solver.__name__ == "demcut" and _model(study).get("dem_bonds") == "flat_joint":
+    if solver.__name__ == "demcut" and study.model.get("dem_bonds") == "flat_joint":
         # the calibration starts from demcut's own flat-joint start (micro-properties are a parallel bond's)
         start = solver.start_material(targets["density"], targets["young"], targets["ucs"], targets["bts"],
                                       bond_law="flat_joint")
-        contacts = {**contacts, "slit_fraction": float(_model(study).get("dem_slit_fraction") or 0.0)}
+        contacts = {**contacts, "slit_fraction": float(study.model.get("dem_slit_fraction") or 0.0)}
     if contacts:
         # the calibration fits the bonds' strengths around the contacts the study asks for
         if start is None:
@@ -124,21 +124,16 @@ def calibration_inputs(study, layer, solver, fidelity):
     return targets, study.test_setup("linear_cut", fidelity), start
 
 
-def _model(study):
-    """The study's [model] switches (setups.toml; empty when it has none)."""
-    return study.setups.get("model", {})
-
-
 def _dem_contacts(study):
     """{demcut Material field: value} of the grain contacts the study's [model] sets (none: the start's)."""
-    model = _model(study)
+    model = study.model
     names = {"dem_rolling_resistance": "rolling_resistance", "dem_grain_friction": "friction"}
     return {field: float(model[key]) for key, field in names.items() if model.get(key) is not None}
 
 
 def _fem_strip(study):
     """femcut's Brazilian strip half-angle in deg from the study's [model], or None (femcut's own)."""
-    value = _model(study).get("fem_brazilian_strip_deg")
+    value = study.model.get("fem_brazilian_strip_deg")
     return None if value is None else float(value)
 
 
@@ -152,7 +147,7 @@ def _fem_material(study, targets=None):
     """{femcut Material field: value} of the laws the study's [model] switches on (none: the default law).
     The Hoek-Brown m is the layer's (from the lab targets' UCS and BTS), so it is set only when the targets are
     given: the calibration's start carries it, and the calibrated material keeps it."""
-    model, out = _model(study), {}
+    model, out = study.model, {}
     envelope = model.get("fem_shear_envelope", "drucker_prager")
     if targets is not None and envelope == "hoek_brown":
         out["hoek_brown_m"] = hoek_brown_m(targets["ucs"], targets["bts"])
@@ -262,7 +257,7 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
     rel = {k: achieved[k] / target[k] - 1.0 for k in target}
     data = {
         "method": method, "layer": layer, "fidelity": fidelity, "seed": seed, "study": str(study.folder),
-        "model": dict(_model(study)), "resolution_mm": setup["resolution_mm"],
+        "model": dict(study.model), "resolution_mm": setup["resolution_mm"],
         "targets": target, **achieved, "rel_error": rel,
         "within_tolerance": all(abs(v) <= CALIBRATION_TOLERANCE for v in rel.values()),
         "tolerance": CALIBRATION_TOLERANCE,
@@ -382,14 +377,14 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=No
     kwargs = _solver_kwargs(method, solver, cls, test, {**spec, **FIDELITY_FIELDS}, cfg)
     if velocity is not None:
         kwargs["velocity"] = velocity
-    fragments = _model(study).get("fem_fragments")
+    fragments = study.model.get("fem_fragments")
     if method == "fem" and fragments is not None:
         kwargs["fragments_through"] = fragments
-    debris = _model(study).get("fem_debris_friction")
+    debris = study.model.get("fem_debris_friction")
     if method == "fem" and debris is not None:
         kwargs["debris_friction"] = float(debris)
     for key, field in (("dem_local_damping", "local_damping"), ("dem_contact_damping", "contact_damping")):
-        value = _model(study).get(key)
+        value = study.model.get(key)
         if method == "dem" and value is not None:
             kwargs[field] = float(value)
     setup = cls(**kwargs, seed=seed)
@@ -510,7 +505,7 @@ def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, c
     key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
                      mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,
                                                                                      seed, solver)[1],
-                     solver_code=code_fingerprint(solver), model=_model(study))
+                     solver_code=code_fingerprint(solver), model=study.model)
     return solver, pick, setup, cfg, mechs, key
 
 
@@ -551,7 +546,7 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
     summary = {
         "method": method, "test": test, "layer": layer, "fidelity": fidelity, "seed": seed,
         "velocity_m_s": setup.velocity, "elastic": elastic,
-        "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(_model(study)),
+        "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(study.model),
         **metrics,
         "cracks_tensile": int(result.cracks_tensile[-1]) if len(result.cracks_tensile) else 0,
         "cracks_shear": int(result.cracks_shear[-1]) if len(result.cracks_shear) else 0,
@@ -671,7 +666,7 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
     key = input_hash(method=method, layer=layer, test=test, confining_stress_mpa=sigma3_mpa, mechanisms=mechs,
                      resolution=resolution, fidelity=fidelity, seed=seed, solver_code=code_fingerprint(solver),
                      calibration=_calibration_key(study, layer, method, fidelity, seed, solver)[1],
-                     model=_model(study))
+                     model=study.model)
     finished, started, cal_data, material = _start(study, layer, method, fidelity, seed, out_dir, "lab.json",
                                                    key, False, overwrite, log)
     if finished is not None:
@@ -687,7 +682,7 @@ def run_lab(study, layer, method, test, fidelity, out_dir, seed=0, log=print, co
             "peak_mpa": float(res.peak) / units.MPA,
             "e_gpa": young / units.GPA if math.isfinite(young) else None,
             "confining_stress_mpa": float(res.confining_stress) / units.MPA,
-            "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(_model(study)),
+            "conditions": conditions, "mechanisms": mechanisms_record(mechanisms), "model": dict(study.model),
             "lab": {"ucs_mpa": lay.ucs_mpa, "bts_mpa": lay.bts_mpa, "e_gpa": lay.e_gpa,
                     "softening_coefficient": lay.softening_coefficient},
             "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "within_tolerance")},
