@@ -48,3 +48,22 @@ def uniform_windows(lab):
         if found:
             return found
     return []
+
+
+def leave_one_out(study, edge_mm):
+    """Two one-parameter baselines a solver's F-max should beat, each fitted on the other layers and predicting
+    the one left out: {layer: {"measured_kn", "constant_n_kn", "constant_f_kn"}}. constant_n: the other layers'
+    mean chipping number times this layer's BTS d^2 (F-max scales with the tensile strength); constant_f: the
+    other layers' mean F-max (F-max ignores the rock). Layers without specimens take no part."""
+    lab = {k: n for k, (n, _) in lab_chipping(study, edge_mm).items()}
+    fmax = {k: describe([s.fmax_kn for s in study.specimens_of(k)]).mean for k in lab}
+    out = {}
+    for name in lab:
+        rest = [k for k in lab if k != name]
+        if not rest:
+            continue
+        n_rest = sum(lab[k] for k in rest) / len(rest)
+        out[name] = {"measured_kn": fmax[name],
+                     "constant_n_kn": n_rest * study.layer(name).bts_mpa * edge_mm ** 2 / 1e3,
+                     "constant_f_kn": sum(fmax[k] for k in rest) / len(rest)}
+    return out
