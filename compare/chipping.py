@@ -67,3 +67,27 @@ def leave_one_out(study, edge_mm):
                      "constant_n_kn": n_rest * study.layer(name).bts_mpa * edge_mm ** 2 / 1e3,
                      "constant_f_kn": sum(fmax[k] for k in rest) / len(rest)}
     return out
+
+
+def tensile_scaling(study, on="layers"):
+    """Does the lab's F-max scale with BTS, as a model whose chips break in tension makes it? The slope b of
+    log F-max = a + b log BTS by least squares (statsmodels), over the layers' mean F-max (on="layers") or over
+    every specimen (on="specimens": more points, but a layer's specimens share one BTS, so its 95 % CI is too
+    narrow if the layers differ by more than their BTS says). Returns {"exponent", "ci95", "p_exponent_1"
+    (the two-sided p-value of b = 1), "n"}, or None with fewer than three points or one BTS only."""
+    import numpy as np
+    import statsmodels.api as sm
+    f, bts = [], []
+    for name, lay in study.layers.items():
+        specimens = [s.fmax_kn for s in study.specimens_of(name)]
+        if not specimens:
+            continue
+        vals = specimens if on == "specimens" else [describe(specimens).mean]
+        f += vals
+        bts += [lay.bts_mpa] * len(vals)
+    if len(f) < 3 or len(set(bts)) < 2:
+        return None
+    fit = sm.OLS(np.log(f), sm.add_constant(np.log(bts))).fit()
+    lo, hi = fit.conf_int(0.05)[1]
+    return {"exponent": float(fit.params[1]), "ci95": (float(lo), float(hi)),
+            "p_exponent_1": float(fit.t_test(([0.0, 1.0], 1.0)).pvalue), "n": len(f)}

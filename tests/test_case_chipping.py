@@ -29,3 +29,25 @@ def test_leave_one_out_fits_on_the_others_only(study):
     assert p["a"]["constant_f_kn"] == pytest.approx((2.224 + 1.468 + 1.848 + 2.23) / 4, abs=1e-3)
     n_others = [p[k]["measured_kn"] * 1e3 / (study.layer(k).bts_mpa * 81.0) for k in ("bU", "b", "bD", "aD")]
     assert p["a"]["constant_n_kn"] == pytest.approx(sum(n_others) / 4 * 11.21 * 81.0 / 1e3)
+
+
+def test_table_4_rejects_tensile_scaling_and_a_tensile_study_does_not(study):
+    from types import SimpleNamespace
+
+    from compare.chipping import tensile_scaling
+    t = tensile_scaling(study)
+    assert t["n"] == 5 and t["exponent"] == pytest.approx(0.128, abs=0.001) and t["p_exponent_1"] < 0.05
+    assert t["ci95"][0] < 0 < t["ci95"][1] < 1
+    assert tensile_scaling(study, "specimens")["n"] == 25
+    # specimens whose F-max is 0.4 BTS, each layer off by up to 10 % and each specimen too: b = 1 is not rejected
+    bts = {"p": 3.0, "q": 6.0, "r": 12.0}
+    layer_factor = {"p": 1.1, "q": 0.9, "r": 1.05}
+    scatter = (0.9, 1.0, 1.1, 1.05, 0.95)
+    specimens = [SimpleNamespace(layer=k, fmax_kn=0.4 * b * layer_factor[k] * s) for k, b in bts.items() for s in scatter]
+    tensile = SimpleNamespace(layers={k: SimpleNamespace(bts_mpa=b) for k, b in bts.items()},
+                              specimens_of=lambda name: [s for s in specimens if s.layer == name])
+    for on in ("layers", "specimens"):
+        t = tensile_scaling(tensile, on)
+        assert t["exponent"] == pytest.approx(1.0, abs=0.1) and t["p_exponent_1"] > 0.2
+    one = SimpleNamespace(layers={"p": SimpleNamespace(bts_mpa=3.0)}, specimens_of=lambda name: specimens[:5])
+    assert tensile_scaling(one) is None and tensile_scaling(one, "specimens") is None

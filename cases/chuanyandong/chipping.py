@@ -2,7 +2,8 @@
 
 Reads top to bottom: load the study; each layer's measured chipping number with its 95 % CI; the values of one
 number that fit the most layers' CIs at once; then two one-parameter baselines, each fitted on four layers and
-predicting the fifth, that a solver's F-max has to beat to say more than they do (docs/table4.md).
+predicting the fifth, that a solver's F-max has to beat to say more than they do; last, whether the lab's
+F-max grows with BTS at all, as tensile scaling has it (docs/table4.md).
 
     python cases/chuanyandong/chipping.py [STUDY]
 """
@@ -10,7 +11,7 @@ import sys
 from pathlib import Path
 
 from compare.case import load_study
-from compare.chipping import lab_chipping, leave_one_out, uniform_windows
+from compare.chipping import lab_chipping, leave_one_out, tensile_scaling, uniform_windows
 from compare.errors import RockcutError
 
 study_folder = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent
@@ -36,3 +37,10 @@ for name, p in leave_one_out(study, edge).items():
     m = p["measured_kn"]
     print(f"  {name:<6}{m:9.2f}{p['constant_n_kn']:9.2f}{p['constant_n_kn'] / m - 1:+8.0%}"
           f"{p['constant_f_kn']:9.2f}{p['constant_f_kn'] / m - 1:+8.0%}")
+
+print("F-max = a BTS^b, least squares in logs (tensile scaling is b = 1):")
+for on in ("layers", "specimens"):
+    t = tensile_scaling(study, on)
+    if t:
+        print(f"  over the {t['n']} {on}: b = {t['exponent']:.2f} (95 % CI {t['ci95'][0]:.2f} to {t['ci95'][1]:.2f}), "
+              f"p(b = 1) = {t['p_exponent_1']:.2g}")
