@@ -11,10 +11,13 @@ energy, and with it its F-max, follows the tensile strength in every layer (issu
 Runs are kept under /tmp/rockcut-fem-toughness/ and not repeated (compare's finished-run rule), so the script
 resumes where it stopped. Writes benchmarks/results/fem_toughness_lolo_<held-out layers>.json.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/fem_toughness_lolo.py [measure LAYERS | predict LAYERS]
+    NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/fem_toughness_lolo.py [measure LAYERS | predict LAYERS |
+                                                                           predict-shared LAYERS]
 
 `measure L1,L2` runs step 1 for those layers only; `predict L1,L2` runs steps 1-3 with only those layers held
 out (step 1 for all five, from the kept runs where they exist). Two of them on two cores split the work.
+`predict-shared` fits one K_Ic for every layer instead of one factor k (the toughness does not follow BTS):
+ln K = sum p (ln lab - ln F_0 + p ln K_0) / sum p^2 over the other four, K_0 = 0.145 BTS of each.
 """
 import dataclasses
 import json
@@ -59,9 +62,15 @@ def main():
         return
     for held in chosen:
         others = [layer for layer in layers if layer != held]
-        num = sum(rows[o]["p"] * (math.log(rows[o]["lab_kn"]) - math.log(rows[o]["f0_kn"])) for o in others)
         den = sum(rows[o]["p"] ** 2 for o in others)
-        k_fit = k0 * math.exp(num / den)
+        if mode == "predict-shared":
+            k0_of = {o: k0 * study.layer(o).bts_mpa for o in layers}      # each layer's K_Ic at the estimate
+            num = sum(rows[o]["p"] * (math.log(rows[o]["lab_kn"]) - math.log(rows[o]["f0_kn"])
+                                      + rows[o]["p"] * math.log(k0_of[o])) for o in others)
+            k_fit = math.exp(num / den) / study.layer(held).bts_mpa
+        else:
+            num = sum(rows[o]["p"] * (math.log(rows[o]["lab_kn"]) - math.log(rows[o]["f0_kn"])) for o in others)
+            k_fit = k0 * math.exp(num / den)
         check = fmax(study, held, k_fit)
         rows[held]["lolo"] = {"k_fit": k_fit, "fitted_on": others, "f_pred_kn": check["sim_kn"], "rel": check["rel"],
                               "inside": check["inside"]}
@@ -69,11 +78,13 @@ def main():
     for layer in chosen:
         r = rows[layer]
         lo = r["lolo"]
-        print(f"{layer} | {r['f0_kn']:.3f} / {r['f_half_kn']:.3f} | {r['p']:.2f} | {lo['k_fit']:.4f} | "
+        print(f"{layer} | {r['f0_kn']:.3f} / {r['f_half_kn']:.3f} | {r['p']:.2f} | {lo['k_fit']:.4f} "
+              f"(K_Ic {lo['k_fit'] * study.layer(layer).bts_mpa:.3f}) | "
               f"{lo['f_pred_kn']:.3f} | {r['lab_kn']:.2f} ({r['lab_ci95_kn'][0]:.2f}-{r['lab_ci95_kn'][1]:.2f}) | "
               f"{lo['rel']:+.0%} {'inside' if lo['inside'] else 'OUTSIDE'}")
     (HERE / "results").mkdir(exist_ok=True)
-    (HERE / "results" / f"fem_toughness_lolo_{'_'.join(chosen)}.json").write_text(json.dumps(rows, indent=1))
+    name = "shared_" if mode == "predict-shared" else ""
+    (HERE / "results" / f"fem_toughness_lolo_{name}{'_'.join(chosen)}.json").write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":
