@@ -270,6 +270,13 @@ MODEL_FIELDS = {
                                   "masses in contact with the pick, the rock and each other, with this grain "
                                   "friction coefficient (IndentationSetup / LinearCutSetup.debris_friction)",
                                   to="compare.build_inputs"),
+    "fem_toughness_mpa_m05": Number(0.0, 20.0, low_open=True, required=False, unit="MPa m^0.5",
+                                    meaning="femcut's K_Ic for every layer that gives no fracture_toughness_mpa_m05 "
+                                    "of its own: one toughness for all of them, not a multiple of their BTS; absent: "
+                                    "0.145 x BTS (Whittaker et al. 1992). Its fracture energy K_Ic^2 (1 - nu^2) / E "
+                                    "is calibrated with (docs/table4.md: one value fitted on four layers of the "
+                                    "reference study predicts the fifth)", si=units.MPA,
+                                    to="compare.calibration_inputs"),
 }
 SETUP_SECTIONS = {"pick": PICK_FIELDS, "indentation": INDENTATION_FIELDS, "linear_cut": LINEAR_CUT_FIELDS,
                   "roadheader": ROADHEADER_FIELDS, "model": MODEL_FIELDS}

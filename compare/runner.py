@@ -63,11 +63,14 @@ def _from_declarations(spec, values, prefix):
             if rule.to.startswith(prefix + ".") and values.get(key) is not None}
 
 
-def lab_targets(layer):
+def lab_targets(layer, shared_toughness_mpa_m05=None):
     """The layer's lab properties in SI, under the names calibrate() takes (from their declarations), with its
-    fracture energy G = K_Ic^2 (1 - nu^2) / E from the given toughness or, absent, the estimate from its BTS."""
+    fracture energy G = K_Ic^2 (1 - nu^2) / E from the layer's own toughness or, absent, the shared one (a study's
+    [model] fem_toughness_mpa_m05, for femcut) or, absent too, the estimate from its BTS."""
     t = _from_declarations(LAYER_FIELDS, layer.properties, "calibrate")
     given = layer.properties.get("fracture_toughness_mpa_m05")
+    if given is None:
+        given = shared_toughness_mpa_m05
     kic = given * LAYER_FIELDS["fracture_toughness_mpa_m05"].si if given is not None else TOUGHNESS_PER_BTS * t["bts"]
     t["fracture_energy"] = kic * kic * (1.0 - t["poisson"] ** 2) / t["young"]
     return t
@@ -91,7 +94,7 @@ def _cache_dir():
 def calibration_inputs(study, layer, solver, fidelity):
     """(lab targets in SI, the set-up whose resolution calibrates, the start material or None)."""
     lay = study.layer(layer)
-    targets = lab_targets(lay)
+    targets = lab_targets(lay, study.model.get("fem_toughness_mpa_m05") if solver.__name__ == "femcut" else None)
     if solver.__name__ == "demcut" and study.model.get("dem_bonds", "brittle") in ("brittle", "flat_joint"):
         targets.pop("fracture_energy")      # brittle bonds: the reference study's parallel bond, or flat joints
     micro = micro_properties_si(lay)

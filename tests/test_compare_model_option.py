@@ -106,3 +106,31 @@ def test_a_batch_carries_the_switches_to_its_workers(study, fake, client):
     assert [r["result"]["model"]["dem_bonds"] for r in results] == ["brittle", "flat_joint"]
     assert [r["result"]["input_hash"] for r in results] == [runner.run_key(s, "b", "dem", "indentation", "smoke")
                                                              for s in (study, flat)]
+
+
+def test_one_shared_toughness_reaches_femcut_only_and_a_layers_own_wins(study):
+    """[model] fem_toughness_mpa_m05: one K_Ic for every layer without its own, in femcut's fracture energy
+    K_Ic^2 (1 - nu^2) / E; demcut's softening bonds keep the BTS estimate."""
+    import dataclasses
+
+    import demcut
+    import femcut
+    shared = with_model(study, {"fem_toughness_mpa_m05": 0.6})
+    lay = study.layer("a")
+    g = lambda kic: (kic * 1e6) ** 2 * (1.0 - lay.properties["poisson"] ** 2) / (lay.e_gpa * 1e9)
+    fem = runner.calibration_inputs(shared, "a", femcut, "coarse")[0]["fracture_energy"]
+    assert fem == pytest.approx(g(0.6), rel=1e-12)
+    assert runner.calibration_inputs(study, "a", femcut, "coarse")[0]["fracture_energy"] == \
+        pytest.approx(g(0.145 * lay.bts_mpa), rel=1e-12)
+    soft = with_model(study, {"fem_toughness_mpa_m05": 0.6, "dem_bonds": "softening"})
+    assert runner.calibration_inputs(soft, "a", demcut, "coarse")[0]["fracture_energy"] == \
+        pytest.approx(g(0.145 * lay.bts_mpa), rel=1e-12)
+    # a layer's own toughness wins over the shared one
+    own = dataclasses.replace(lay, properties={**lay.properties, "fracture_toughness_mpa_m05": 1.2})
+    mixed = dataclasses.replace(shared, layers={**shared.layers, "a": own})
+    assert runner.calibration_inputs(mixed, "a", femcut, "coarse")[0]["fracture_energy"] == pytest.approx(g(1.2))
+    # and the calibration cache tells the toughnesses apart
+    keys = {runner._calibration_key(s, "a", "fem", "coarse", 0, femcut)[1] for s in (study, shared, mixed)}
+    assert len(keys) == 3
+    with pytest.raises(RockcutError, match=r"--model fem_toughness_mpa_m05=0: out of range"):
+        parse_model(["fem_toughness_mpa_m05=0"])
