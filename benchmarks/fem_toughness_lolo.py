@@ -49,6 +49,10 @@ def fmax(study, layer, k):
 
 def main():
     study = load_study(HERE.parent / "cases" / "chuanyandong")
+    # every run here sets its layer's own K_Ic, so the study's shared one (the value this script fits) plays no
+    # part; it is taken out so that the runs' inputs, and the kept runs, do not depend on it
+    model = {k: v for k, v in study.model.items() if k != "fem_toughness_mpa_m05"}
+    study = dataclasses.replace(study, setups={**study.setups, "model": model})
     mode = sys.argv[1] if len(sys.argv) > 1 else "predict"
     chosen = sys.argv[2].split(",") if len(sys.argv) > 2 else list(study.layers)
     layers = chosen if mode == "measure" else list(study.layers)
@@ -83,6 +87,14 @@ def main():
               f"{lo['f_pred_kn']:.3f} | {r['lab_kn']:.2f} ({r['lab_ci95_kn'][0]:.2f}-{r['lab_ci95_kn'][1]:.2f}) | "
               f"{lo['rel']:+.0%} {'inside' if lo['inside'] else 'OUTSIDE'}")
     (HERE / "results").mkdir(exist_ok=True)
+    if mode == "predict-shared":
+        # the value a study would use: the same fit over every layer
+        k0_of = {o: k0 * study.layer(o).bts_mpa for o in layers}
+        num = sum(rows[o]["p"] * (math.log(rows[o]["lab_kn"]) - math.log(rows[o]["f0_kn"])
+                                  + rows[o]["p"] * math.log(k0_of[o])) for o in layers)
+        k_all = math.exp(num / sum(rows[o]["p"] ** 2 for o in layers))
+        rows["fitted_on_every_layer_kic"] = k_all
+        print(f"K_Ic fitted on every layer: {k_all:.3f} MPa m^0.5")
     name = "shared_" if mode == "predict-shared" else ""
     (HERE / "results" / f"fem_toughness_lolo_{name}{'_'.join(chosen)}.json").write_text(json.dumps(rows, indent=1))
 
