@@ -142,8 +142,8 @@ def _chipping_causes(m, ld, value):
     return [f"this layer's specimens chipped at {here:.1f} x {d}, {side} than the study's other layers "
             f"({lo:.1f}-{hi:.1f}); {SOLVER[m]}'s F-max is {own:.1f} x its own BTS d^2"
             + (", inside the other layers' range: the model chips as the other layers' rock does, and this layer's "
-               "specimens broke at a force their tensile strength does not explain (a flaw, a bedding plane, or a "
-               "BTS that does not represent them)" if fits else "")]
+               "specimens broke at a force their tensile strength does not explain (a toughness that does not "
+               "follow BTS, a flaw or a bedding plane, or a BTS that does not represent them)" if fits else "")]
 
 
 def _volume_causes(m, ld, value, ref, lc):
