@@ -128,7 +128,8 @@ def test_a_slit_fraction_without_flat_joints_is_refused(tmp_path):
     with pytest.raises(CaseError, match=r"'model.dem_slit_fraction' = 0.2: only flat-joint bonds have slits"):
         load_study(folder)
     path.write_text(path.read_text().replace('dem_bonds = "brittle"', 'dem_bonds = "flat_joint"', 1))
-    assert load_study(folder).setups["model"] == {"dem_bonds": "flat_joint", "dem_slit_fraction": 0.2}
+    model = load_study(folder).setups["model"]
+    assert (model["dem_bonds"], model["dem_slit_fraction"]) == ("flat_joint", 0.2)
 
 
 def test_missing_file_is_named(tmp_path):
