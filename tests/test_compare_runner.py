@@ -100,13 +100,19 @@ def test_fracture_energy_reaches_femcut_always_and_demcut_with_softening_bonds(s
     import demcut
     import femcut
     lay = study.layer("b")
-    kic = 0.145 * lay.bts_mpa * 1e6
-    expected = kic ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9)
+    shared = study.model["fem_toughness_mpa_m05"]      # the reference case's one K_Ic for every layer (femcut)
+    g_of = lambda kic: (kic * 1e6) ** 2 * (1 - lay.poisson ** 2) / (lay.e_gpa * 1e9)
+    assert runner.calibration_inputs(study, "b", femcut, "smoke")[0]["fracture_energy"] == \
+        pytest.approx(g_of(shared), rel=1e-12)
+    # without it, the estimate from the layer's BTS
+    study = dataclasses.replace(study, setups={**study.setups, "model": {
+        k: v for k, v in study.model.items() if k != "fem_toughness_mpa_m05"}})
+    expected = g_of(0.145 * lay.bts_mpa)
     fem_targets, _, _ = runner.calibration_inputs(study, "b", femcut, "smoke")
     assert fem_targets["fracture_energy"] == pytest.approx(expected, rel=1e-12)
     dem_targets, _, _ = runner.calibration_inputs(study, "b", demcut, "smoke")
     assert "fracture_energy" not in dem_targets
-    soft = dataclasses.replace(study, setups={**study.setups, "model": {"dem_bonds": "softening"}})
+    soft = dataclasses.replace(study, setups={**study.setups, "model": {**study.model, "dem_bonds": "softening"}})
     assert runner.calibration_inputs(soft, "b", demcut, "smoke")[0]["fracture_energy"] == fem_targets["fracture_energy"]
     # the switch and a given toughness change the calibration's cache key
     assert runner._calibration_key(soft, "b", "dem", "smoke", 0, demcut) != runner._calibration_key(study, "b", "dem", "smoke", 0, demcut)
@@ -124,7 +130,7 @@ def test_grain_contacts_of_the_model_reach_demcuts_calibration_start_only(study)
     import demcut
     import femcut
     model = {"dem_grain_friction": 0.5, "dem_rolling_resistance": 0.3}
-    rough = dataclasses.replace(study, setups={**study.setups, "model": model})
+    rough = dataclasses.replace(study, setups={**study.setups, "model": {**study.model, **model}})
     for layer in ("b", "a"):                      # b has Table 5 micro-properties, a has none
         plain = runner.calibration_inputs(study, layer, demcut, "smoke")[2]
         start = runner.calibration_inputs(rough, layer, demcut, "smoke")[2]
@@ -144,7 +150,7 @@ def test_flat_joint_bonds_reach_demcuts_calibration_start_only(study):
     import demcut
     import femcut
     model = {"dem_bonds": "flat_joint", "dem_slit_fraction": 0.2}
-    flat = dataclasses.replace(study, setups={**study.setups, "model": model})
+    flat = dataclasses.replace(study, setups={**study.setups, "model": {**study.model, **model}})
     for layer in ("b", "aD"):
         targets, _, start = runner.calibration_inputs(flat, layer, demcut, "smoke")
         assert start.bond_law == "flat_joint" and start.slit_fraction == 0.2
