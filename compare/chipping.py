@@ -56,7 +56,7 @@ def leave_one_out(study, edge_mm):
     mean chipping number times this layer's BTS d^2 (F-max scales with the tensile strength); constant_f: the
     other layers' mean F-max (F-max ignores the rock). Layers without specimens take no part."""
     lab = {k: n for k, (n, _) in lab_chipping(study, edge_mm).items()}
-    fmax = {k: describe([s.fmax_kn for s in study.specimens_of(k)]).mean for k in lab}
+    fmax = {k: n * study.layer(k).bts_mpa * edge_mm ** 2 / 1e3 for k, n in lab.items()}   # the mean F-max back
     out = {}
     for name in lab:
         rest = [k for k in lab if k != name]
