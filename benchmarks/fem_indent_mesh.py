@@ -1,5 +1,6 @@
 """Mesh objectivity of femcut's indentation F-max (first chip, compare's chip rule): one layer, the
-coarse calibration (the crack band carries it to other element sizes), fine-zone element sizes given.
+coarse calibration (the crack band carries it to other element sizes), fine-zone element sizes given. The
+study's model, but uniform rock (its fem_strength_cov, if any, is left out).
 Writes benchmarks/results/fem_indent_mesh_<layer>.json.
 
     .venv/bin/python benchmarks/fem_indent_mesh.py [layer] [sizes in mm, comma-separated]
@@ -23,8 +24,11 @@ def main():
     layer = sys.argv[1] if len(sys.argv) > 1 else "b"
     sizes = [float(x) for x in (sys.argv[2] if len(sys.argv) > 2 else "1.5,1.0,0.75").split(",")]
     study = load_study(HERE.parent / "cases" / "chuanyandong")
+    # uniform rock: a strength draw per element would change with the mesh, and mix the draw into the mesh check
+    model = {k: v for k, v in study.model.items() if k != "fem_strength_cov"}
+    study = dataclasses.replace(study, setups={**study.setups, "model": model})
     material = calibration(study, layer, "fem", "coarse", log=lambda *a: None)[1]
-    pick, setup, cfg = build_inputs(study, femcut, "indentation", "coarse")
+    pick, setup, cfg = build_inputs(study, femcut, "indentation", "coarse", layer=study.layer(layer))
     out = {"layer": layer, "runs": []}
     for h in sizes:
         t0 = time.perf_counter()

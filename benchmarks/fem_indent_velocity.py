@@ -44,7 +44,7 @@ def _through_compare(study, layer, fidelity, v):
 
 def _direct(study, layer, fidelity, v, damping, friction, mass_scaling):
     _, material = calibration(study, layer, "fem", fidelity, log=lambda *a: None)
-    pick, setup, cfg = build_inputs(study, femcut, "indentation", fidelity, v, method="fem")
+    pick, setup, cfg = build_inputs(study, femcut, "indentation", fidelity, v, method="fem", layer=study.layer(layer))
     if friction is not None:
         pick = dataclasses.replace(pick, friction=friction)
     t0 = time.perf_counter()

@@ -46,7 +46,6 @@ def main():
     mode = sys.argv[1] if len(sys.argv) > 1 else "elastic"
     variants = variants_of(sys.argv[2] if len(sys.argv) > 2 else "none,0.25")
     study = load_study(HERE.parent / "cases" / "chuanyandong")
-    pick, base, cfg = build_inputs(study, femcut, "indentation", "coarse")
     out = {"mode": mode, "variants": sys.argv[2] if len(sys.argv) > 2 else "none,0.25", "runs": []}
     if mode in ("elastic", "halfspace"):
         jobs = [("b", None, v) for v in variants]
@@ -61,6 +60,7 @@ def main():
         chosen = model if crushed else study
         cal, material = calibration(chosen, layer, "fem", "coarse", log=lambda *a: None)
         material = run_material(chosen, "fem", material)
+        pick, base, cfg = build_inputs(chosen, femcut, "indentation", "coarse", layer=chosen.layer(layer))
         setup = dataclasses.replace(base, tip_resolution=None if ts is None else ts * units.MM)
         mechs = ()
         if mode in ("elastic", "halfspace"):

@@ -270,6 +270,13 @@ MODEL_FIELDS = {
                                   "masses in contact with the pick, the rock and each other, with this grain "
                                   "friction coefficient (IndentationSetup / LinearCutSetup.debris_friction)",
                                   to="compare.build_inputs"),
+    "fem_min_speed_ratio": Number(0.0, 0.01, low_open=True, required=False, meaning="femcut's mass scaling in the "
+                                  "indentation and the linear cut: where the pick's speed is below this fraction of "
+                                  "the layer's bar-wave speed sqrt(E / rho) (Table 3's E and density), the density is "
+                                  "scaled up until it is not (IndentationSetup / LinearCutSetup.mass_scaling = "
+                                  "(ratio c / v)^2), so that a stiff layer runs as far from rest as the others in "
+                                  "fewer steps; absent: the real density. The calibration's virtual tests keep it",
+                                  to="compare.build_inputs"),
     "fem_toughness_mpa_m05": Number(0.0, 20.0, low_open=True, required=False, unit="MPa m^0.5",
                                     meaning="femcut's K_Ic for every layer that gives no fracture_toughness_mpa_m05 "
                                     "of its own: one toughness for all of them, not a multiple of their BTS; absent: "

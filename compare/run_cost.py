@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from .runner import wave_speed
+from .runner import fem_mass_scaling, wave_speed
 
 # seconds per mm of pick travel, layer b at coarse (E 3.10 GPa, 2.75 g/cm3, 1 mm): demcut's linear cut took
 # 421 s for 20 mm and its indentation 79 s for 0.89 mm; femcut's 48 s for 20 mm and 77 s for 4.8 mm
@@ -41,4 +41,6 @@ def run_cost(job, study):
     travel_mm = cfg["max_depth_mm"] if test == "indentation" else cfg["travel_mm"]
     velocity = job.velocity or cfg["velocity_m_s"]
     rate = SECONDS_PER_MM.get((job.method, test), SECONDS_PER_MM[("dem", test)])
+    if job.method == "fem":             # a scaled density lengthens the step by the square root of its factor
+        scale /= math.sqrt(fem_mass_scaling(study, study.layer(job.layer), velocity))
     return rate * travel_mm * REFERENCE["velocity_m_s"][test] / velocity * scale

@@ -370,8 +370,18 @@ def wave_speed(layer):
     return math.sqrt(layer.e_gpa * units.GPA / (layer.density_g_cm3 * units.G_CM3))
 
 
-def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=None):
-    """The solver's Pick and set-up for `test`, built from the declarations in compare/inputs.py."""
+def fem_mass_scaling(study, layer, velocity):
+    """femcut's density factor for a run of `layer` at `velocity` m/s under the study's `fem_min_speed_ratio`:
+    (ratio c / v)^2 where that exceeds 1, else 1 (also when the study does not set it)."""
+    ratio = study.model.get("fem_min_speed_ratio")
+    if ratio is None:
+        return 1.0
+    return max(1.0, (float(ratio) * wave_speed(layer) / velocity) ** 2)
+
+
+def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=None, layer=None):
+    """The solver's Pick and set-up for `test`, built from the declarations in compare/inputs.py. `layer` (a
+    Layer) is needed only where a setting depends on the rock (fem_min_speed_ratio)."""
     method = method or solver.__name__
     pick = solver.Pick(**_solver_kwargs(method, solver, solver.Pick, "pick", PICK_FIELDS, study.setups["pick"]))
     cfg = study.test_setup(test, fidelity)
@@ -390,6 +400,10 @@ def build_inputs(study, solver, test, fidelity, velocity=None, seed=0, method=No
         value = study.model.get(key)
         if method == "dem" and value is not None:
             kwargs[field] = float(value)
+    if method == "fem" and study.model.get("fem_min_speed_ratio") is not None:
+        if layer is None:
+            raise ValueError("build_inputs: [model] fem_min_speed_ratio scales by the layer's wave speed; pass layer=")
+        kwargs["mass_scaling"] = fem_mass_scaling(study, layer, kwargs.get("velocity", cfg["velocity_m_s"]))
     setup = cls(**kwargs, seed=seed)
     return pick, setup, cfg
 
@@ -503,7 +517,7 @@ def _run_inputs(study, layer, method, test, fidelity, velocity, seed, elastic, c
     study.test_setup(test, fidelity)
     solver = solver_module(method)
     refusals(study, method, solver, test, fidelity)
-    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method)
+    pick, setup, cfg = build_inputs(study, solver, test, fidelity, velocity, seed, method, layer=lay)
     mechs = solver_mechanisms(method, solver, mechanisms, conditions, lay, seed, pick.tip_radius)
     key = input_hash(method=method, layer=layer, test=test, fidelity=fidelity, pick=pick, setup=setup,
                      mechanisms=mechs, elastic=elastic, calibration=_calibration_key(study, layer, method, fidelity,

@@ -384,3 +384,40 @@ def test_every_declared_input_goes_somewhere_known():
     import femcut
     for solver in (demcut, femcut):
         assert inspect.signature(solver.calibrate).parameters["fracture_energy"].default is None
+
+
+def test_fem_min_speed_ratio_scales_femcuts_density_by_the_layers_wave_speed(study, tmp_path):
+    """[model] fem_min_speed_ratio gives femcut's set-ups the density factor (ratio c / v)^2 of the layer, c =
+    sqrt(E / rho) from Table 3, where that exceeds 1, and 1 where the pick is already that fast; demcut's set-ups
+    and the runs without the key keep the real density; the key changes the run's key; a ratio out of range is
+    refused by name before any work."""
+    import dataclasses
+    import math
+    import demcut
+    import femcut
+    b = study.layer("b")
+    ratio = 0.5 / math.sqrt(b.e_gpa * 1e9 / (b.density_g_cm3 * 1e3))      # layer b at the study's 0.5 m/s
+    model = dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                          "fem_min_speed_ratio": ratio}})
+    for name, expected in (("b", 1.0), ("aD", (76.24 / 2.76) / (3.10 / 2.75)), ("a", (8.50 / 2.74) / (3.10 / 2.75))):
+        lay = study.layer(name)
+        setup = runner.build_inputs(model, femcut, "indentation", "smoke", method="fem", layer=lay)[1]
+        assert setup.mass_scaling == pytest.approx(expected, rel=1e-9), name
+        assert runner.build_inputs(study, femcut, "indentation", "smoke", method="fem", layer=lay)[1].mass_scaling == 1.0
+        dem_setup = runner.build_inputs(model, demcut, "indentation", "smoke", method="dem", layer=lay)[1]
+        assert dem_setup.mass_scaling == 1.0
+    # the linear cut's 1 m/s is twice as far from rest: a layer needs (c / 2 c_b)^2, at least 1
+    cut = runner.build_inputs(model, femcut, "linear_cut", "smoke", method="fem", layer=study.layer("aD"))[1]
+    assert cut.mass_scaling == pytest.approx((76.24 / 2.76) / (3.10 / 2.75) / 4.0, rel=1e-9)
+    assert runner.build_inputs(model, femcut, "linear_cut", "smoke", method="fem",
+                               layer=study.layer("b"))[1].mass_scaling == 1.0
+    assert runner.run_key(model, "aD", "fem", "indentation", "smoke") != runner.run_key(study, "aD", "fem",
+                                                                                         "indentation", "smoke")
+    from compare.batch import Job
+    from compare.run_cost import run_cost
+    job = Job.make("run", str(study.folder), "aD", "fem", "indentation", "smoke")
+    assert run_cost(job, model) == pytest.approx(run_cost(job, study) / math.sqrt((76.24 / 2.76) / (3.10 / 2.75)))
+    with pytest.raises(ValueError, match="fem_min_speed_ratio.*layer="):
+        runner.build_inputs(model, femcut, "indentation", "smoke", method="fem")
+    _refused_in_model(tmp_path, "fem_min_speed_ratio = 0.5",
+                      r"field 'model.fem_min_speed_ratio' = 0.5: out of range.*\(0, 0.01\]")
