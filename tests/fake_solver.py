@@ -13,6 +13,9 @@ __version__ = "test"
 class Material:
     strength_scale: float = 1.0
     young: float = 1e9
+    # femcut's strength spread, which the reference case sets and compare hands to a method "fem": taken, so the
+    # stand-in can run as either method, and unread (its rock is uniform)
+    strength_cov: float = 0.0
 
 
 @dataclass(frozen=True)

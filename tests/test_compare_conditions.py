@@ -162,9 +162,16 @@ def test_fem_crushed_rock_reaches_femcuts_runs_and_their_key(study):
     # the law moves the strengths the calibration fits, so the calibration is made with it, and cached apart
     _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
     assert start is not None and start.crushed_keeps_pressure
-    assert runner.calibration_inputs(study, "b", femcut, "smoke")[2] is None
+    assert runner.calibration_inputs(_without(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
+
+
+def _without(study, *keys):
+    """The study with these [model] keys taken out (the reference case sets a few femcut switches)."""
+    import dataclasses
+    model = {k: v for k, v in study.setups.get("model", {}).items() if k not in keys}
+    return dataclasses.replace(study, setups={**study.setups, "model": model})
 
 
 def _refused_in_model(tmp_path, line, message):
@@ -173,7 +180,9 @@ def _refused_in_model(tmp_path, line, message):
     folder = tmp_path / "study"
     shutil.copytree(STUDY, folder)
     path = folder / "setups.toml"
-    path.write_text(path.read_text().replace("[model]\n", f"[model]\n{line}\n"))
+    key = line.split("=")[0].strip()
+    text = "".join(row for row in path.read_text().splitlines(keepends=True) if not row.startswith(f"{key} ="))
+    path.write_text(text.replace("[model]\n", f"[model]\n{line}\n"))
     with pytest.raises(RockcutError, match=message):
         load_study(folder)
 
@@ -185,19 +194,21 @@ def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
     import femcut
 
     def with_cov(value):
-        model = {**study.setups.get("model", {}), "fem_strength_cov": value}
-        return dataclasses.replace(study, setups={**study.setups, "model": model})
+        if value is None:                           # the reference case sets one: take it out
+            return _without(study, "fem_strength_cov")
+        return dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
+                                                                            "fem_strength_cov": value}})
 
-    model = with_cov(0.3)
+    model, uniform = with_cov(0.3), with_cov(None)
     rock = femcut.Material.from_lab(density=2750.0, young=3.1e9, poisson=0.22, bts=4.13e6, cohesion=4.7e6,
                                     friction_angle_deg=42.5)
     assert runner.run_material(model, "fem", rock).strength_cov == 0.3
-    assert runner.run_material(study, "fem", rock).strength_cov == 0.0
+    assert runner.run_material(uniform, "fem", rock).strength_cov == 0.0
     assert runner.run_material(model, "dem", rock) is rock
     _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
     assert start is not None and start.strength_cov == 0.3
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
-        runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
+        runner._calibration_key(uniform, "b", "fem", "smoke", 0, femcut)
     _refused_in_model(tmp_path, "fem_strength_cov = 1.5",
                       r"field 'model.fem_strength_cov' = 1.5: out of range.*\[0, 1\]")
 
@@ -216,7 +227,7 @@ def test_fem_shear_envelope_reaches_femcuts_calibration(study, tmp_path):
     assert start.hoek_brown_m == pytest.approx(21.35 / 4.13 - 4.13 / 21.35, rel=1e-12)
     _, _, aD = runner.calibration_inputs(model, "aD", femcut, "smoke")
     assert aD.hoek_brown_m == pytest.approx(144.68 / 8.08 - 8.08 / 144.68, rel=1e-12)
-    assert runner.calibration_inputs(study, "b", femcut, "smoke")[2] is None
+    assert runner.calibration_inputs(_without(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
     dem_start = runner.calibration_inputs(model, "b", demcut, "smoke")[2]
     assert dem_start is None or not hasattr(dem_start, "hoek_brown_m")
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \

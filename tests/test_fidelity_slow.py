@@ -48,7 +48,10 @@ def test_femcut_elastic_cone_at_coarse_with_a_tip_zone_is_sneddons(study, tmp_pa
 
 # Issue 10's done-means, at coarse. They fail on the present models (both miss Table 4 on most layers, femcut
 # forms no chip in the cut); each tolerance says why it is what it is.
-DEM_SEEDS = (0, 1, 2)     # demcut's F-max changes with the packing: its mean over three seeds
+# Five seeds, as the lab tested five specimens per layer: demcut's packing changes with the seed, and femcut's
+# strength draw does where the study sets a strength spread (the reference case does: fem_strength_cov). One
+# run's F-max is one draw of where its first chip breaks out (femcut/README.md, "velocity study").
+SEEDS = (0, 1, 2, 3, 4)
 
 
 @pytest.mark.slow
@@ -57,7 +60,7 @@ def test_indentation_fmax_inside_table4_ci_on_four_of_five_layers(study, method,
     """The mean simulated F-max inside the lab's 95 % CI of the mean on at least four of the five layers (the
     issue's criterion: one layer may miss, since the five are fitted with one model)."""
     from compare.fidelity import format_table4, indentation_against_table4
-    check = indentation_against_table4(study, method, "coarse", tmp_path, seeds=DEM_SEEDS if method == "dem" else (0,))
+    check = indentation_against_table4(study, method, "coarse", tmp_path, seeds=SEEDS)
     print(format_table4(check, method))
     assert sum(c["inside"] for c in check.values()) >= 4, format_table4(check, method)
 
