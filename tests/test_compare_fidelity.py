@@ -20,3 +20,14 @@ def test_cut_agreement_at_smoke(study, tmp_path):
     assert set(check["runs"]) == {"dem", "fem"}
     # the two solvers' F-bar-max within a factor of 4 of each other at smoke (fem / dem 0.98 on 18 Dec)
     assert 0.25 <= check["fem_over_dem"]["fmax_kn"] <= 4.0, check
+
+
+def test_femcut_seeds_are_specimens_in_the_reference_case(study, tmp_path):
+    """The reference case's strength spread (fem_strength_cov) makes each femcut seed one specimen, as the slow
+    Table 4 test assumes when it averages five: at smoke two seeds of b give two F-max, and the check reports
+    their mean and both runs."""
+    assert study.model.get("fem_strength_cov", 0) > 0
+    check = indentation_against_table4(study, "fem", "smoke", tmp_path, layers=["b"], seeds=(0, 1))["b"]
+    runs = check["runs_kn"]
+    assert len(runs) == 2 and runs[0] != runs[1], check
+    assert abs(check["sim_kn"] - (runs[0] + runs[1]) / 2) < 1e-12, check
