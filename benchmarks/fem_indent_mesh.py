@@ -15,7 +15,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 import femcut
 from compare import units
-from compare.case import load_study
+from compare.case import load_study, without_model
 from compare.metrics import summarize_indentation
 from compare.runner import build_inputs, calibration
 
@@ -25,8 +25,7 @@ def main():
     sizes = [float(x) for x in (sys.argv[2] if len(sys.argv) > 2 else "1.5,1.0,0.75").split(",")]
     study = load_study(HERE.parent / "cases" / "chuanyandong")
     # uniform rock: a strength draw per element would change with the mesh, and mix the draw into the mesh check
-    model = {k: v for k, v in study.model.items() if k != "fem_strength_cov"}
-    study = dataclasses.replace(study, setups={**study.setups, "model": model})
+    study = without_model(study, "fem_strength_cov")
     material = calibration(study, layer, "fem", "coarse", log=lambda *a: None)[1]
     pick, setup, cfg = build_inputs(study, femcut, "indentation", "coarse", layer=study.layer(layer))
     out = {"layer": layer, "runs": []}

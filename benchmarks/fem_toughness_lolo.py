@@ -25,7 +25,7 @@ import math
 import sys
 from pathlib import Path
 
-from compare.case import load_study
+from compare.case import load_study, without_model
 from compare.fidelity import indentation_against_table4
 from compare.inputs import TOUGHNESS_PER_BTS
 
@@ -51,8 +51,7 @@ def main():
     study = load_study(HERE.parent / "cases" / "chuanyandong")
     # every run here sets its layer's own K_Ic, so the study's shared one (the value this script fits) plays no
     # part; it is taken out so that the runs' inputs, and the kept runs, do not depend on it
-    model = {k: v for k, v in study.model.items() if k != "fem_toughness_mpa_m05"}
-    study = dataclasses.replace(study, setups={**study.setups, "model": model})
+    study = without_model(study, "fem_toughness_mpa_m05")
     mode = sys.argv[1] if len(sys.argv) > 1 else "predict"
     chosen = sys.argv[2].split(",") if len(sys.argv) > 2 else list(study.layers)
     layers = chosen if mode == "measure" else list(study.layers)

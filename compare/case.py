@@ -300,6 +300,13 @@ def parse_model(pairs):
     return out
 
 
+def without_model(study, *keys):
+    """The study with these [model] switches taken out, in this process only (a batch's workers read the study
+    from its folder, which still has them): for a check that needs the model without one of them."""
+    model = {k: v for k, v in study.model.items() if k not in keys}
+    return dataclasses.replace(study, setups={**study.setups, "model": model})
+
+
 def with_model(study, overrides):
     """The study with some of its [model] switches replaced (`rockcut ... --model KEY=VALUE`).
 

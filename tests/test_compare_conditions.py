@@ -5,6 +5,7 @@ import shutil
 import pytest
 
 from compare import runner
+from compare.case import without_model
 from compare.conditions import parse_conditions, parse_mechanisms
 from compare.errors import RockcutError
 from compare.inputs import MECHANISMS
@@ -162,16 +163,9 @@ def test_fem_crushed_rock_reaches_femcuts_runs_and_their_key(study):
     # the law moves the strengths the calibration fits, so the calibration is made with it, and cached apart
     _, _, start = runner.calibration_inputs(model, "b", femcut, "smoke")
     assert start is not None and start.crushed_keeps_pressure
-    assert runner.calibration_inputs(_without(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
+    assert runner.calibration_inputs(without_model(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \
         runner._calibration_key(study, "b", "fem", "smoke", 0, femcut)
-
-
-def _without(study, *keys):
-    """The study with these [model] keys taken out (the reference case sets a few femcut switches)."""
-    import dataclasses
-    model = {k: v for k, v in study.setups.get("model", {}).items() if k not in keys}
-    return dataclasses.replace(study, setups={**study.setups, "model": model})
 
 
 def _refused_in_model(tmp_path, line, message):
@@ -195,7 +189,7 @@ def test_fem_strength_cov_reaches_femcuts_calibration_and_runs(study, tmp_path):
 
     def with_cov(value):
         if value is None:                           # the reference case sets one: take it out
-            return _without(study, "fem_strength_cov")
+            return without_model(study, "fem_strength_cov")
         return dataclasses.replace(study, setups={**study.setups, "model": {**study.setups.get("model", {}),
                                                                             "fem_strength_cov": value}})
 
@@ -227,7 +221,7 @@ def test_fem_shear_envelope_reaches_femcuts_calibration(study, tmp_path):
     assert start.hoek_brown_m == pytest.approx(21.35 / 4.13 - 4.13 / 21.35, rel=1e-12)
     _, _, aD = runner.calibration_inputs(model, "aD", femcut, "smoke")
     assert aD.hoek_brown_m == pytest.approx(144.68 / 8.08 - 8.08 / 144.68, rel=1e-12)
-    assert runner.calibration_inputs(_without(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
+    assert runner.calibration_inputs(without_model(study, "fem_strength_cov"), "b", femcut, "smoke")[2] is None
     dem_start = runner.calibration_inputs(model, "b", demcut, "smoke")[2]
     assert dem_start is None or not hasattr(dem_start, "hoek_brown_m")
     assert runner._calibration_key(model, "b", "fem", "smoke", 0, femcut) != \

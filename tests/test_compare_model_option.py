@@ -6,7 +6,7 @@ import json
 import pytest
 
 from compare import batch, cli, runner
-from compare.case import parse_model, with_model
+from compare.case import parse_model, with_model, without_model
 from compare.errors import RockcutError
 from compare.inputs import MODEL_FIELDS
 
@@ -116,8 +116,7 @@ def test_one_shared_toughness_reaches_femcut_only_and_a_layers_own_wins(study):
     import demcut
     import femcut
     # the reference case sets one (0.625); start from the study without it, where the BTS estimate holds
-    study = dataclasses.replace(study, setups={**study.setups, "model": {
-        k: v for k, v in study.model.items() if k != "fem_toughness_mpa_m05"}})
+    study = without_model(study, "fem_toughness_mpa_m05")
     shared = with_model(study, {"fem_toughness_mpa_m05": 0.6})
     lay = study.layer("a")
     g = lambda kic: (kic * 1e6) ** 2 * (1.0 - lay.properties["poisson"] ** 2) / (lay.e_gpa * 1e9)

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from compare import runner
+from compare.case import without_model
 from compare.errors import RockcutError
 
 
@@ -105,8 +106,7 @@ def test_fracture_energy_reaches_femcut_always_and_demcut_with_softening_bonds(s
     assert runner.calibration_inputs(study, "b", femcut, "smoke")[0]["fracture_energy"] == \
         pytest.approx(g_of(shared), rel=1e-12)
     # without it, the estimate from the layer's BTS
-    study = dataclasses.replace(study, setups={**study.setups, "model": {
-        k: v for k, v in study.model.items() if k != "fem_toughness_mpa_m05"}})
+    study = without_model(study, "fem_toughness_mpa_m05")
     expected = g_of(0.145 * lay.bts_mpa)
     fem_targets, _, _ = runner.calibration_inputs(study, "b", femcut, "smoke")
     assert fem_targets["fracture_energy"] == pytest.approx(expected, rel=1e-12)

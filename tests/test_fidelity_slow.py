@@ -46,8 +46,9 @@ def test_femcut_elastic_cone_at_coarse_with_a_tip_zone_is_sneddons(study, tmp_pa
     assert abs(check["ratio"] - 1.0) <= 0.25, check
 
 
-# Issue 10's done-means, at coarse. They fail on the present models (both miss Table 4 on most layers, femcut
-# forms no chip in the cut); each tolerance says why it is what it is.
+# Issue 10's done-means, at coarse; each tolerance says why it is what it is. The Table 4 check passes for femcut
+# (four of five layers, with the toughness fitted on all five; femcut/README.md) and fails for demcut, and the cut
+# check fails (femcut forms no chip in the cut).
 # Five seeds, as the lab tested five specimens per layer: demcut's packing changes with the seed, and femcut's
 # strength draw does where the study sets a strength spread (the reference case does: fem_strength_cov). One
 # run's F-max is one draw of where its first chip breaks out (femcut/README.md, "velocity study").
