@@ -258,12 +258,15 @@ def calibrate_layer(study, layer, method, fidelity, out_dir=None, seed=0, log=pr
         achieved["friction_angle_deg"] = cal.achieved["friction_angle_deg"]
         target["friction_angle_deg"] = lay.friction_angle_deg
     rel = {k: achieved[k] / target[k] - 1.0 for k in target}
+    # a solver may say why its fit does not stand for the rock although it meets the targets
+    problems = [str(p) for p in getattr(cal, "problems", ())]
     data = {
         "method": method, "layer": layer, "fidelity": fidelity, "seed": seed, "study": str(study.folder),
         "model": dict(study.model), "resolution_mm": setup["resolution_mm"],
         "targets": target, **achieved, "rel_error": rel,
-        "within_tolerance": all(abs(v) <= CALIBRATION_TOLERANCE for v in rel.values()),
+        "within_tolerance": all(abs(v) <= CALIBRATION_TOLERANCE for v in rel.values()) and not problems,
         "tolerance": CALIBRATION_TOLERANCE,
+        "problems": problems,
         "ucs_bts_ratio": {"target": lay.ucs_bts_ratio, "achieved": achieved["ucs_mpa"] / achieved["bts_mpa"]},
         "material": dataclasses.asdict(cal.material),
         "iterations": list(getattr(cal, "iterations", [])),
@@ -569,7 +572,8 @@ def run_test(study, layer, method, test, fidelity, out_dir, velocity=None, seed=
         "cracks_shear": int(result.cracks_shear[-1]) if len(result.cracks_shear) else 0,
         "n_bodies": int(result.n_bodies), "steps": int(result.steps), "wall_s": float(result.wall_s),
         "interrupted": bool(result.interrupted),
-        "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "targets", "within_tolerance")},
+        "calibration": {k: cal_data.get(k) for k in ("ucs_mpa", "bts_mpa", "e_gpa", "targets", "within_tolerance",
+                                                       "problems")},
         "info": getattr(result, "info", {}),
         "input_hash": key,
         "provenance": provenance(solver, key, started),
@@ -611,6 +615,9 @@ def calibration_warning(cal):
     rel = cal.get("rel_error") or {}
     misses = ", ".join(f"{k.split('_')[0].upper()} {v:+.1%}" for k, v in rel.items()
                        if v is not None and abs(v) > cal.get("tolerance", CALIBRATION_TOLERANCE))
+    if cal.get("problems"):
+        return (f"the {cal.get('method')} calibration of layer {cal.get('layer')} is not a model of the rock: "
+                + "; ".join(cal["problems"]))
     return (f"the {cal.get('method')} calibration of layer {cal.get('layer')} is outside its "
             f"{cal.get('tolerance', CALIBRATION_TOLERANCE):.0%} tolerance ({misses})")
 
@@ -634,7 +641,9 @@ def run_warnings(summary, cfg):
         out.append(f"no chip separated within the test's depth ({cfg['max_depth_mm']:g} mm): F-max "
                    f"{summary['fmax_kn']:.3f} kN is the curve's maximum, not a chipping force")
     cal = summary.get("calibration") or {}
-    if cal.get("within_tolerance") is False:
+    if cal.get("problems"):
+        out.append("the calibration this run used is not a model of the rock: " + "; ".join(cal["problems"]))
+    elif cal.get("within_tolerance") is False:
         out.append(f"the calibration this run used is outside its tolerance (UCS {cal.get('ucs_mpa', math.nan):.2f} "
                    f"against {cal.get('targets', {}).get('ucs_mpa', math.nan):.2f} MPa, BTS "
                    f"{cal.get('bts_mpa', math.nan):.2f} against {cal.get('targets', {}).get('bts_mpa', math.nan):.2f} MPa)")

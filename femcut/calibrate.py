@@ -14,6 +14,7 @@ import dataclasses
 import math
 import time
 
+from .damage import band_failure_strain
 from .material import Material
 from .trials import Journal, journal_key
 from .virtual_tests import VirtualTestSetup, brazilian_test, ucs_test
@@ -48,6 +49,39 @@ class Calibration:
     notes: str
     wall_s: float
     targets: dict = dataclasses.field(default_factory=dict)
+    problems: tuple = ()
+
+
+# A calibration meets its targets within this (compare's tolerance at coarse fidelity).
+ACCEPTANCE = 0.10
+
+
+def band_energy_ratio(material: Material, element_size: float) -> float:
+    """The fracture energy an element of this size spends on a tensile crack, over the material's G_f.
+
+    1 up to about the crack-band limit (Material.max_element_size). Beyond it the softening would snap back, so
+    `band_failure_strain` keeps it just above the onset, and the element spends more than G_f."""
+    ft, young, gf = material.tensile_strength, material.young, material.fracture_energy
+    e0 = ft / young
+    ef = band_failure_strain(gf, ft, element_size, e0)
+    return element_size * young * e0 * (ef - 0.5 * e0) / gf
+
+
+def fit_problems(material: Material, vt: VirtualTestSetup, bts: float) -> tuple:
+    """Why a fitted material does not stand for the rock, even where it meets the targets.
+
+    The BTS identifies the tensile strength only while the disc's elements spend the rock's fracture energy. With
+    a low toughness (or a coarse disc) they spend more, the disc grows stronger than the rock, and the fit answers
+    with a tensile strength that has no bound (layer b at K_Ic 0.15 MPa m^0.5: 765 MPa for a BTS of 4.13).
+    Where the disc's strength is governed by toughness it goes as sqrt(G), so an excess r of fracture energy
+    moves the BTS by at most sqrt(r) - 1; it is a problem past the calibration's acceptance."""
+    ratio = band_energy_ratio(material, vt.bts_element)
+    if math.sqrt(ratio) - 1.0 <= ACCEPTANCE:
+        return ()
+    return (f"the Brazilian disc's {vt.bts_element * 1e3:.1f} mm elements spend {ratio:.2f} x the fracture energy "
+            f"{material.fracture_energy:.3g} J/m2 (crack-band limit {material.max_element_size * 1e3:.3g} mm), so the "
+            f"BTS does not identify the tensile strength: fitted {material.tensile_strength / 1e6:.3g} MPa, "
+            f"{material.tensile_strength / bts:.1f} x the BTS. A finer disc (fidelity) or a higher toughness would fit it",)
 
 
 def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg, resolution, fidelity,
@@ -106,7 +140,10 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
              f"{vt.ucs_element * 1e3:.1f} mm, Brazilian disc {vt.diameter * 1e3:.0f}x{vt.bts_thickness * 1e3:.0f} mm "
              f"at {vt.bts_element * 1e3:.1f} mm; worst relative error {best_err:.3f} after {len(iterations)} "
              f"iterations. Cutting-zone resolution {resolution * 1e3:.2f} mm is carried by the crack band.")
-    if best_err > 0.10:
-        notes += " Target of 10 % NOT reached."
+    if best_err > ACCEPTANCE:
+        notes += f" Target of {ACCEPTANCE:.0%} NOT reached."
+    problems = fit_problems(mat, vt, float(bts))
+    for problem in problems:
+        notes += f" NOT a model of the rock: {problem}."
     return Calibration(material=mat, achieved=got, iterations=iterations, notes=notes,
-                       wall_s=time.perf_counter() - t0, targets=targets)
+                       wall_s=time.perf_counter() - t0, targets=targets, problems=problems)

@@ -194,6 +194,27 @@ def test_missing_chip_and_calibration_miss_are_printed(study, fake, tmp_path, mo
     assert len(summary["warnings"]) == 2
 
 
+def test_a_calibration_that_is_not_a_model_of_the_rock_is_marked_and_printed(study, fake, tmp_path, monkeypatch,
+                                                                            capsys):
+    """A solver's `problems` (a fit that meets its targets for a reason that is not the rock's) mark the
+    calibration outside its tolerance, in calibration.json and the run's warnings."""
+    problem = "the Brazilian disc's elements spend 6.6 x the fracture energy"
+
+    def calibrate(**kw):
+        cal = fake.Calibration(fake.Material(1.0, kw["young"]), {"ucs": kw["ucs"], "bts": kw["bts"], "young": kw["young"]})
+        cal.problems = (problem,)
+        return cal
+    monkeypatch.setattr(fake, "calibrate", calibrate)
+    summary = runner.run_test(study, "b", "dem", "indentation", "smoke", tmp_path / "run", **QUIET)
+    cal = json.loads((tmp_path / "run" / "calibration.json").read_text())
+    assert cal["within_tolerance"] is False and cal["problems"] == [problem]
+    assert all(abs(v) < 1e-12 for v in cal["rel_error"].values())
+    err = capsys.readouterr().err
+    assert f"warning: the dem calibration of layer b is not a model of the rock: {problem}" in err
+    assert f"the calibration this run used is not a model of the rock: {problem}" in summary["warnings"]
+    assert summary["calibration"]["problems"] == [problem]
+
+
 # ------------------------------------------------------------------ reading study files
 def test_latin1_byte_in_layers_toml_is_named(tmp_path):
     folder = _copy(tmp_path)
