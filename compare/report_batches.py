@@ -22,7 +22,8 @@ def batch_jobs(study, layers, methods, tests, fidelity, seeds, velocity=None):
 
 
 def summarize(entries):
-    """[{layer, method, test, n, failed, metrics: {key: {mean, ci95, n}}}] over the seeds of each group."""
+    """[{layer, method, test, n, failed, not_run, metrics: {key: {mean, ci95, n}}}] over the seeds of each group:
+    `failed` names the runs that ended in an error, `not_run` those an interrupt left unmade."""
     groups = {}
     for e in entries:
         j = e["job"]
@@ -36,8 +37,10 @@ def summarize(entries):
             s = describe(vals)
             metrics[key] = {"mean": s.mean, "ci95": list(s.ci95), "n": s.n}
         rows.append({"layer": layer, "method": method, "test": test, "seeds": [e["job"].seed for e in es],
-                     "n": len(ok), "failed": [e["job"].label + ": " + (e["error"] or "not run") for e in es
-                                              if e["result"] is None], "metrics": metrics})
+                     "n": len(ok), "failed": [e["job"].label + ": " + e["error"] for e in es
+                                              if e["result"] is None and e["error"]],
+                     "not_run": [e["job"].label for e in es if e["result"] is None and not e["error"]],
+                     "metrics": metrics})
     return rows
 
 
@@ -71,6 +74,10 @@ def format_summary(rows, study=None):
     if fails:
         lines.append(f"{len(fails)} run(s) failed:")
         lines += [f"  {f}" for f in fails]
+    unmade = [f for r in rows for f in r.get("not_run", [])]
+    if unmade:
+        lines.append(f"{len(unmade)} run(s) not made (interrupted; the same command resumes):")
+        lines += [f"  {f}" for f in unmade]
     return "\n".join(lines).rstrip()
 
 

@@ -183,3 +183,20 @@ def test_a_worker_that_joins_later_gets_work(fake, monkeypatch):
         results, stats = batch.run_batch(jobs, client=c, progress=False)
     assert stats["failed"] == 0 and len({w for w, _, _ in ran}) == 2
     assert max(t0 for _, t0, _ in ran) < min(t1 for _, _, t1 in ran)   # side by side, not one after the other
+
+
+def test_the_batch_summary_tells_a_failed_run_from_one_an_interrupt_left_unmade():
+    """A run that ended in an error is listed as failed with its error; a run that an interrupt left unmade is
+    listed apart, as resumable, and not counted as failed."""
+    from compare.report_batches import format_summary, summarize
+    jobs = [batch.Job.make("run", STUDY, "b", "fem", "indentation", "smoke", seed=s) for s in range(3)]
+    entries = [{"job": jobs[0], "result": {"fmax_kn": 1.0}, "error": None},
+               {"job": jobs[1], "result": None, "error": "ValueError: bad"},
+               {"job": jobs[2], "result": None, "error": None}]
+    (row,) = summarize(entries)
+    assert row["n"] == 1
+    assert row["failed"] == [jobs[1].label + ": ValueError: bad"]
+    assert row["not_run"] == [jobs[2].label]
+    text = format_summary([row])
+    assert "1 run(s) failed:" in text and "ValueError: bad" in text
+    assert "1 run(s) not made (interrupted; the same command resumes):" in text
