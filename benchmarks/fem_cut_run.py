@@ -24,7 +24,6 @@ from skfem import MeshTet
 
 import femcut
 import femcut.cutting
-from femcut.mesh import oriented
 from compare.metrics import summarize_indentation, summarize_linear_cut
 
 
@@ -85,8 +84,8 @@ def main():
            "cracks_tensile": int(res.cracks_tensile[-1]), "cracks_shear": int(res.cracks_shear[-1]),
            "mass_scaling": args.mass_scaling, "block_mm": args.block, "depth_mm": args.depth,
            "fine_zone_mm": args.fine_zone, "fragments": args.fragments,
-           "fracture_energy_factor": args.fracture_energy_factor, "jitter": args.jitter, "strain_limit": material.strain_limit,
-           "jitter_seed": args.jitter_seed, "n_fragments": res.info.get("n_fragments"),
+           "fracture_energy_factor": args.fracture_energy_factor, "strain_limit": material.strain_limit,
+           "jitter": args.jitter, "jitter_seed": args.jitter_seed, "n_fragments": res.info.get("n_fragments"),
            "fragment_volume_mm3": (res.info.get("fragment_volume_m3") or 0.0) * 1e9,
            "chip_volumes_mm3": [v * 1e9 for v in res.info.get("chip_volumes_m3", [])], "kinetic_fraction": res.info.get("kinetic_fraction"),
            "load_start": load0, "load_end": os.getloadavg(), "info": res.info}
@@ -95,8 +94,9 @@ def main():
 
 
 def jittered(mesh, share, seed):
-    """The tensor-grid mesh with its interior nodes moved by up to `share` of the local spacing along each axis
-    (the smaller of the two grid gaps beside the node), the box's faces kept plane; refused if a tet inverts."""
+    """The tensor-grid mesh (its tets positively oriented) with its interior nodes moved by up to `share` of the
+    local spacing along each axis (the smaller of the two grid gaps beside the node), the box's faces kept
+    plane; refused if a tet inverts."""
     p = mesh.p.copy()
     rng = np.random.default_rng(seed)
     for axis in range(3):
@@ -111,7 +111,7 @@ def jittered(mesh, share, seed):
     det = np.einsum("ij,ij->j", d[:, 0], np.cross(d[:, 1], d[:, 2], axis=0))
     if (det <= 0).any():
         raise SystemExit(f"--jitter {share}: {int((det <= 0).sum())} tets invert; use a smaller share")
-    return oriented(MeshTet(p, t))
+    return MeshTet(p, t)
 
 
 def jitter_linear_cut_mesh(share, seed):
