@@ -132,15 +132,17 @@ def _drive(sim, *, kind, total_steps, disp_of, force_of, base_mask, porosity, ou
                 det, lab = detached_mask(sim.n, bi, bj, base_mask)
                 vol = solid[det].sum() / (1 - porosity) - meta["volume_baseline"]
                 meta["volume"] = float(vol)
-                if chip_volume is not None and meta.get("chip_at") is None and det.any():
-                    # largest detached body that was not already loose before the pick moved
-                    fresh = det & ~loose0
-                    if fresh.any():
-                        big = np.bincount(lab[fresh], weights=solid[fresh]).max() / (1 - porosity)
-                        if big >= chip_volume:
-                            meta["chip_at"] = disp_of()
-                            meta["chip_volume"] = float(big)
-                            meta["chip_by"] = "detached body"
+                # the bulk volumes of the bodies detached since the pick moved (grains loose before it are
+                # not cut rock): the pieces of the cut, and the first chip of an indentation
+                fresh = det & ~loose0
+                pieces = np.bincount(lab[fresh], weights=solid[fresh]) / (1 - porosity)
+                meta["pieces_m3"] = pieces[pieces > 0].tolist()
+                if chip_volume is not None and meta.get("chip_at") is None and fresh.any():
+                    big = pieces.max()
+                    if big >= chip_volume:
+                        meta["chip_at"] = disp_of()
+                        meta["chip_volume"] = float(big)
+                        meta["chip_by"] = "detached body"
             d = disp_of()
             if chip_volume is not None and meta.get("chip_at") is None and hist["fc"] and d >= LOST_CONTACT_FROM:
                 if fc >= LOST_CONTACT_SHARE * max(hist["fc"]):
@@ -200,6 +202,14 @@ def _result(sim, hist, meta, wall, interrupted, info, out_dir):
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         write_history_csv(Path(out_dir) / "dem_history.csv", res)
     return res
+
+
+def _pieces_info(meta, min_chip_volume):
+    """The detached bodies at the last fragment pass, as femcut reports its fragments: their number, their
+    bulk volume, and the volumes of those of at least min_chip_volume (the chips), largest first."""
+    pieces = np.asarray(meta.get("pieces_m3", []), float)
+    return {"n_fragments": int(pieces.size), "fragment_volume_m3": float(pieces.sum()),
+            "chip_volumes_m3": sorted((float(v) for v in pieces[pieces >= min_chip_volume]), reverse=True)}
 
 
 def _new_hist():
@@ -274,7 +284,8 @@ def run_linear_cut(material, pick, setup, *, mechanisms=(), out_dir=None, progre
     ov = overlap_stats(pk.pos, pk.radius)
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
             "initial_overlap_mean": ov[0], "coordination": ov[2], "rmin": float(sim.rad.min()),
-            "rmax": float(sim.rad.max()), "setup": asdict(setup), "material": asdict(material)}
+            "rmax": float(sim.rad.max()), "setup": asdict(setup), "material": asdict(material),
+            **_pieces_info(meta, setup.min_chip_volume)}
     _mech_info(info, sim, mechs)
     return _result(sim, hist, meta, wall, interrupted, info, out_dir)
 
@@ -369,6 +380,7 @@ def run_indentation(material, pick, setup, *, mechanisms=(), out_dir=None, progr
     info = {"porosity": pk.porosity, "mass_scaling": setup.mass_scaling, "damping": setup.local_damping,
             "chip_at": meta.get("chip_at"), "chip_volume": meta.get("chip_volume"), "chip_by": meta.get("chip_by"),
             "model_region": [Rx, Ry, Rz], "rmin": float(sim.rad.min()), "rmax": float(sim.rad.max()),
-            "setup": asdict(setup), "material": asdict(material), "stopped_by": meta.get("stopped_by")}
+            "setup": asdict(setup), "material": asdict(material), "stopped_by": meta.get("stopped_by"),
+            **_pieces_info(meta, setup.min_chip_volume)}
     _mech_info(info, sim, mechs)
     return _result(sim, hist, meta, wall, interrupted, info, out_dir)

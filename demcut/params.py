@@ -110,6 +110,9 @@ class LinearCutSetup:
     dt_safety: float = 0.7           # fraction of the stable step's bound (timestep.py)
     record_every: int = 200
     vtk_snapshots: int = 4
+    # a detached body of at least this bulk volume is a chip (RunResult.info chip_volumes_m3), as in the
+    # indentation; smaller ones are debris
+    min_chip_volume: float = 10e-9
 
     def __post_init__(self):
         _contact_damping.check(type(self).__name__, self.contact_damping)

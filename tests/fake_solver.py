@@ -46,6 +46,7 @@ class LinearCutSetup:
     travel: float = 20e-3
     resolution: float = 2e-3
     seed: int = 0
+    min_chip_volume: float = 10e-9
 
 
 @dataclass

@@ -85,6 +85,20 @@ def test_cut_volume_monotone_and_cutting_resists(smoke_cut):
     assert np.all(np.diff(r.cut_volume) >= 0)
 
 
+def test_the_cut_lists_its_pieces_and_they_add_up_to_the_cut_volume(smoke_cut):
+    """info lists the bodies the cut detached (as femcut lists its fragments). Their bulk volumes add up to the
+    last cut volume, which is the same count (detached grains, less those loose before the pick moved) made
+    once more at the end: an accounting identity, to round-off. The chips are the pieces of at least
+    min_chip_volume, largest first."""
+    info = smoke_cut.info
+    pieces_total = info["fragment_volume_m3"]
+    assert info["n_fragments"] > 0 and pieces_total > 0
+    assert abs(pieces_total - smoke_cut.cut_volume[-1]) <= 1e-9 * pieces_total
+    chips = info["chip_volumes_m3"]
+    assert chips == sorted(chips, reverse=True)
+    assert all(v >= LinearCutSetup().min_chip_volume for v in chips) and sum(chips) <= pieces_total
+
+
 def _mirrored_packing(orig):
     from demcut.packing import Packing
 

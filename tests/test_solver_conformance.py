@@ -47,6 +47,8 @@ def test_declared_fields_exist_in_the_solvers_dataclasses(solver):
     if method is not None:
         assert _destinations(INDENTATION_FIELDS, f"{method}:setup.") <= set(_fields(solver.IndentationSetup))
         assert _destinations(LINEAR_CUT_FIELDS, f"{method}:setup.") <= set(_fields(solver.LinearCutSetup))
+    # the chip rule's field, in both pick tests (docs/solver-api.md), whether or not a study sets it
+    assert {"min_chip_volume"} <= set(_fields(solver.IndentationSetup)) & set(_fields(solver.LinearCutSetup))
     for cls in (solver.Pick, solver.IndentationSetup, solver.LinearCutSetup):
         assert cls.__dataclass_params__.frozen, cls
         obj = cls()
