@@ -74,7 +74,7 @@ def format_summary(rows, study=None):
     if fails:
         lines.append(f"{len(fails)} run(s) failed:")
         lines += [f"  {f}" for f in fails]
-    unmade = [f for r in rows for f in r.get("not_run", [])]
+    unmade = [f for r in rows for f in r["not_run"]]
     if unmade:
         lines.append(f"{len(unmade)} run(s) not made (interrupted; the same command resumes):")
         lines += [f"  {f}" for f in unmade]
