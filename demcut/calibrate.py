@@ -141,7 +141,10 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
     trials = Journal(journal, journal_key(density=density, young=young, poisson=poisson, ucs=ucs, bts=bts,
                                           cohesion=cohesion, friction_angle_deg=friction_angle_deg,
                                           resolution=resolution, fidelity=fidelity, seed=seed, start=start,
-                                          n_it=n_it, fracture_energy=fracture_energy))
+                                          n_it=n_it, fracture_energy=fracture_energy,
+                                          # trials journalled before a test could load past its strain budget
+                                          # hold truncated strengths
+                                          test_end="peak passed"))
     its = []
     best = None
     target_ratio = ucs / bts
@@ -150,18 +153,21 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         if u is None:
             u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
             b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
-            trials.add(it, mat, {k: getattr(u, k) for k in ("strength", "young", "n_particles", "wall_s")},
-                       {k: getattr(b, k) for k in ("strength", "n_particles", "wall_s")})
+            trials.add(it, mat, {**{k: getattr(u, k) for k in ("strength", "young", "n_particles", "wall_s")},
+                                 "ended_by": u.info["ended_by"]},
+                       {**{k: getattr(b, k) for k in ("strength", "n_particles", "wall_s")},
+                        "ended_by": b.info["ended_by"]})
         rec = {"iteration": it, "contact_modulus": mat.contact_modulus, "bond_modulus": mat.bond_modulus,
                "moment_contribution": mat.moment_contribution, "bond_range": mat.bond_range,
                "bond_tensile_strength": mat.bond_tensile_strength, "bond_cohesion": mat.bond_cohesion,
                "ucs": u.strength, "bts": b.strength, "young": u.young,
                "ucs_particles": u.n_particles, "bts_particles": b.n_particles,
+               "ucs_ended_by": _ended_by(u), "bts_ended_by": _ended_by(b),
                "wall_s": u.wall_s + b.wall_s}
         its.append(rec)
         err = max(abs(u.strength / ucs - 1), abs(b.strength / bts - 1))
         if best is None or err < best[0]:
-            best = (err, mat, {"ucs": u.strength, "bts": b.strength, "young": u.young})
+            best = (err, mat, {"ucs": u.strength, "bts": b.strength, "young": u.young}, rec)
         if progress is not None:
             # (no pick force in a calibration: the peak UCS platen load in N is reported instead)
             progress(it + 1, n_it, 0.0, u.strength * (SPECIMEN_DIAMETERS[fidelity][0] * resolution) ** 2,
@@ -216,8 +222,10 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         st = mat.bond_tensile_strength * bts / b.strength * (beta_new / beta) ** (-BTS_SLOPE_BETA)
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
                       bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta_new)
-    err, mat_best, ach = best
-    notes = []
+    err, mat_best, ach, rec_best = best
+    notes = [f"the chosen trial's {name} test ended at its {rec_best[name + '_ended_by'].replace('_', ' ')} "
+             f"before the specimen failed: its {name.upper()} is a lower bound"
+             for name in ("ucs", "bts") if rec_best[name + "_ended_by"] not in ("failure", "strain_budget")]
     phi_trials = []
     if fit_friction_angle:
         mat_best, phi_trials = fit_bond_friction(mat_best, ach["ucs"], ucs, friction_angle_deg, resolution, fidelity,
@@ -250,6 +258,12 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                                 "fracture_energy": fracture_energy})
 
 
+def _ended_by(result):
+    """How a virtual test ended (virtual_tests._load), from a LabResult or a journalled trial."""
+    info = getattr(result, "info", None)
+    return info["ended_by"] if info is not None else getattr(result, "ended_by", "failure")
+
+
 def fit_bond_friction(mat, ucs_model, ucs_target, friction_angle_deg, resolution, fidelity, *, seed=0, young=3e9,
                       max_trials=PHI_TRIALS):
     """(material, trials): the bonds' friction angle phi_b fitted so that a virtual triaxial at sigma3 = UCS / 2
@@ -274,7 +288,7 @@ def fit_bond_friction(mat, ucs_model, ucs_target, friction_angle_deg, resolution
         phi = math.degrees(math.asin(min(max((k - 1) / (k + 1), -1.0), 1.0)))
         trials.append({"iteration": f"phi{n}", "bond_friction_angle_deg": mat.bond_friction_angle_deg,
                        "confining_stress": sigma3, "triaxial_peak": r.strength, "k": k, "friction_angle_deg": phi,
-                       "wall_s": r.wall_s})
+                       "ended_by": r.info["ended_by"], "wall_s": r.wall_s})
         if best is None or abs(phi - friction_angle_deg) < abs(best[1]["friction_angle_deg"] - friction_angle_deg):
             best = (mat, trials[-1])
         if abs(phi - friction_angle_deg) <= PHI_TOLERANCE_DEG:

@@ -107,12 +107,25 @@ def _gauge_strain(pos, ref, g):
     return -e(2, "lo", "hi"), 0.5 * (e(0, "xlo", "xhi") + e(1, "ylo", "yhi"))
 
 
+# A test whose stress is still rising at its strain budget goes on loading, up to this many budgets: the budget
+# comes from a guess (in a calibration, the target), and a specimen stronger than the guess fails past it. Ended
+# there, the largest stress would be a lower bound read as the strength (aD's start material: BTS 20 MPa at the
+# budget, 64 MPa at its real peak).
+BUDGET_EXTENSION = 10.0
+# the peak counts as passed once the stress has not exceeded it over the last fifth of the strain
+PEAK_BEHIND = 0.8
+
+
 def _load(sim, h0, area_or_none, v, strain_guess, max_strain, chunk, bts_dims=None, gauges=None,
-          before_chunk=None, offset=0.0, progress=None, t0=None):
+          before_chunk=None, offset=0.0, progress=None, t0=None, hard_strain_limit=False):
     """Move two z-platens together at v each until the stress (less `offset`, the confining stress)
-    drops below 70 % of its peak."""
+    drops below 70 % of its peak, or the strain passes `max_strain` with the peak behind it (or at once
+    with `hard_strain_limit`, for elastic tests). Returns (strains, stresses, ended_by) with ended_by
+    "failure", "strain_budget" (the peak passed, no 30 % drop), "strain_limit" or "step_limit" (still
+    rising: the largest stress is a lower bound of the strength)."""
     strains, stresses = [], []
     peak = 0.0
+    eps_peak = 0.0
     ref = sim.pos.copy()
     sim.gauge_axial, sim.gauge_lateral = [], []
     while True:
@@ -127,13 +140,21 @@ def _load(sim, h0, area_or_none, v, strain_guess, max_strain, chunk, bts_dims=No
         f = 0.5 * (pf[0, 2] - pf[1, 2])        # mean platen load (compression positive)
         s = f / area_or_none if area_or_none else 2.0 * f / (math.pi * bts_dims[0] * bts_dims[1])
         strains.append(eps); stresses.append(s)
-        peak = max(peak, s - offset)
+        if s - offset > peak:
+            peak, eps_peak = s - offset, eps
         if progress is not None:
             progress(sim.step, 0, eps, s, time.time() - (t0 or 0.0))
-        if (peak > 0 and s - offset < 0.7 * peak and eps > 0.3 * strain_guess) or eps > max_strain \
-                or sim.step > 400_000:
-            break
-    return np.array(strains), np.array(stresses)
+        ended_by = None
+        if peak > 0 and s - offset < 0.7 * peak and eps > 0.3 * strain_guess:
+            ended_by = "failure"
+        elif eps > max_strain and not hard_strain_limit and eps_peak < PEAK_BEHIND * eps:
+            ended_by = "strain_budget"
+        elif eps > (1.0 if hard_strain_limit else BUDGET_EXTENSION) * max_strain:
+            ended_by = "strain_limit"
+        elif sim.step > 400_000:
+            ended_by = "step_limit"
+        if ended_by:
+            return np.array(strains), np.array(stresses), ended_by
 
 
 def _speed(mat, h, dt, strain_guess, transits):
@@ -174,9 +195,9 @@ def ucs_test(mat, resolution, fidelity="smoke", seed=0, ucs_guess=20e6, young_gu
         strain_guess = (ucs_guess + 3.0 * confining_stress) / young_guess
     sim.planes(sim.plane_pt if confining_stress > 0.0 else [[0, 0, zlo], [0, 0, zhi]], [[0, 0, 1], [0, 0, -1]],
                [[0, 0, v], [0, 0, -v]])
-    eps, sig = _load(sim, h0, w * w, v, strain_guess, max_strain or 4 * strain_guess, chunk,
-                     gauges=_gauges(sim.pos), before_chunk=before, offset=confining_stress,
-                     progress=progress, t0=t0)
+    eps, sig, ended_by = _load(sim, h0, w * w, v, strain_guess, max_strain or 4 * strain_guess, chunk,
+                               gauges=_gauges(sim.pos), before_chunk=before, offset=confining_stress,
+                               progress=progress, t0=t0, hard_strain_limit=elastic or max_strain is not None)
     k = int(np.argmax(sig))
     peak = sig[k]
     # E and nu: least-squares slopes of the pre-peak curve between 20 % and 50 % of the peak (the
@@ -190,7 +211,7 @@ def ucs_test(mat, resolution, fidelity="smoke", seed=0, ucs_guess=20e6, young_gu
     young = np.polyfit(ga[sel], q[sel], 1)[0] if sel.sum() >= 2 else float("nan")
     poisson = np.polyfit(ga[sel], gl[sel], 1)[0] if sel.sum() >= 2 else float("nan")
     info = _info(sim, t0, poisson=float(poisson), young_lsq=float(young), secant_young=_secant(ga, q, k),
-                 hydrostatic_steps=int(hydro_steps), specimen=[w, w, 2 * w],
+                 hydrostatic_steps=int(hydro_steps), specimen=[w, w, 2 * w], ended_by=ended_by,
                  joint_bonds=int(getattr(sim, "n_joint_bonds", 0)))
     return LabResult(float(peak), float(young), float(confining_stress), eps, sig, info)
 
@@ -261,9 +282,9 @@ def brazilian_test(mat, resolution, fidelity="smoke", seed=0, bts_guess=4e6, you
     v = _speed(mat, h0, sim.dt, strain_guess, transits)
     sim.planes([[0, 0, zlo], [0, 0, zhi]], [[0, 0, 1], [0, 0, -1]], [[0, 0, v], [0, 0, -v]])
     chunk = max(20, int(0.01 * strain_guess * h0 / (2 * v) / sim.dt))
-    eps, sig = _load(sim, h0, None, v, strain_guess, 6 * strain_guess, chunk, bts_dims=(D, H),
-                     progress=progress, t0=t0)
-    info = _info(sim, t0, specimen=[D, H], joint_bonds=int(getattr(sim, "n_joint_bonds", 0)))
+    eps, sig, ended_by = _load(sim, h0, None, v, strain_guess, 6 * strain_guess, chunk, bts_dims=(D, H),
+                               progress=progress, t0=t0)
+    info = _info(sim, t0, specimen=[D, H], joint_bonds=int(getattr(sim, "n_joint_bonds", 0)), ended_by=ended_by)
     return LabResult(float(sig.max()), float("nan"), 0.0, eps, sig, info)
 
 

@@ -18,6 +18,21 @@ def test_bts_scales_with_bond_strengths():
     assert abs(b.strength / a.strength / 2 - 1) < 0.10
 
 
+
+def test_a_disc_stronger_than_its_guess_is_loaded_to_its_real_peak():
+    """A calibration passes its targets as the tests' guesses, so a trial material far stronger than the target
+    (aD's start: BTS 64 MPa against 8) must still be loaded past its peak. The guess sets the platen speed and a
+    strain budget; a disc guessed at a twelfth of its strength used to stop at the budget and report 2.4 MPa
+    for a 5.9 MPa disc. Bound 5 %: the slower loading's own effect at smoke is 3 % (5.72 against 5.87 MPa)."""
+    m = table5_material()
+    right = brazilian_test(m, 1e-3, "smoke", bts_guess=4.13e6, young_guess=3.1e9)
+    low = brazilian_test(m, 1e-3, "smoke", bts_guess=0.5e6, young_guess=3.1e9)
+    assert abs(low.peak / right.peak - 1) < 0.05, (low.peak, right.peak)
+    assert right.info["ended_by"] == low.info["ended_by"] == "failure", (right.info, low.info)
+    # an elastic test has no failure: it ends at its strain limit, and says so
+    from demcut.virtual_tests import ucs_test
+    assert ucs_test(m, 2e-3, "smoke", elastic=True, max_strain=1e-3).info["ended_by"] == "strain_limit"
+
 def test_smoke_calibration_layer_b():
     c = calibrate(density=2750, young=3.10e9, poisson=0.22, ucs=21.35e6, bts=4.13e6, cohesion=4.70e6,
                   friction_angle_deg=42.52, resolution=2e-3, fidelity="smoke", start=table5_material(2750))
