@@ -194,6 +194,10 @@ LINEAR_CUT_FIELDS = {
     "steady_from_mm": Number(0.0, 1000.0, unit="mm", meaning="start of the steady stage (mean forces)"),
     "drop_fraction": Number(0.0, 1.0, low_open=True, high_open=True, meaning="cycle end: a drop of this fraction "
                             "of the cycle's running peak"),
+    # the indentation's rule for the cut's pieces (run info: n_fragments, chip_volumes_m3); absent, the solvers'
+    # own default, the same 10 mm3
+    "min_chip_volume_mm3": Number(0.0, 1e6, low_open=True, required=False, unit="mm3", meaning="smallest detached "
+                                  "piece that counts as a chip of the cut", si=units.MM3, to="setup.min_chip_volume"),
 }
 ROADHEADER_FIELDS = {
     "energy_transfer_ratio": Number(0.0, 1.0, low_open=True, meaning="Eq. 6 k"),

@@ -118,6 +118,21 @@ def test_declared_set_up_fields_reach_the_solver(study, fake):
     assert pick.tip_radius == pytest.approx(study.setups["pick"]["tip_radius_mm"] * 1e-3)
 
 
+@pytest.mark.parametrize("method", ["dem", "fem"])
+def test_the_cut_counts_its_chips_by_the_study_s_rule(study, method):
+    """The linear cut's min_chip_volume_mm3 reaches both solvers' LinearCutSetup, so their counts of the cut's chips
+    use one rule (it used to be each solver's own default, declared nowhere). Set here to 7 mm3, not the default."""
+    import dataclasses
+    import demcut
+    import femcut
+    cut = {**study.setups["linear_cut"], "min_chip_volume_mm3": 7.0}
+    changed = dataclasses.replace(study, setups={**study.setups, "linear_cut": cut})
+    _, setup, _ = runner.build_inputs(changed, demcut if method == "dem" else femcut, "linear_cut", "smoke",
+                                      method=method)
+    assert setup.min_chip_volume == pytest.approx(7e-9)
+    assert study.test_setup("linear_cut", "smoke")["min_chip_volume_mm3"] == 10.0
+
+
 def test_a_declared_field_the_solver_cannot_take_is_refused(study, fake, monkeypatch):
     import dataclasses
     lean = dataclasses.make_dataclass("IndentationSetup", [(f.name, f.type, dataclasses.field(default=f.default))
