@@ -7,7 +7,8 @@ parameters): E ~ contact & bond modulus; UCS and BTS are homogeneous of degree 1
 UCS/BTS depends only on the dimensionless parameters: c_b / sigma_b = q, the moment contribution beta,
 the interaction range gamma (and kn/ks, friction). Each iteration (1) rescales the moduli by
 E_target / E, (2) moves the ratio knob towards the target UCS/BTS by a secant step in log space,
-(3) rescales both strengths by BTS_target / BTS.
+(3) rescales both strengths by BTS_target / BTS (bonds that soften: by its power 1 / p, p measured between
+the last two trials, `level_exponent`).
 
 The ratio knob (measured with benchmarks/dem_ratio_explore.py, coarse, q = 12: UCS/BTS 5.5 at
 gamma 1.2 / beta 1, 8.8 at gamma 1.2 / beta 0.4, 7.7 at gamma 1.5 / beta 1, 10.6 at gamma 1.5 / beta 0.4,
@@ -219,7 +220,11 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
         q_new = min(max(q_new, Q_BOUNDS[0]), Q_BOUNDS[1])
         # (3) strength level: BTS is governed mostly by sigma_b (and rises as beta falls); keep the
         # predicted BTS on target
-        st = mat.bond_tensile_strength * bts / b.strength * (beta_new / beta) ** (-BTS_SLOPE_BETA)
+        p_level = level_exponent(its, mat.fracture_energy)
+        level = (mat.bond_tensile_strength * bts / b.strength if p_level == 1.0
+                 else mat.bond_tensile_strength * (bts / b.strength) ** (1.0 / p_level))
+        st = level * (beta_new / beta) ** (-BTS_SLOPE_BETA)
+        rec["level_exponent"] = p_level
         mat = replace(mat, contact_modulus=mat.contact_modulus * se, bond_modulus=mat.bond_modulus * se,
                       bond_tensile_strength=st, bond_cohesion=st * q_new, moment_contribution=beta_new)
     err, mat_best, ach, rec_best = best
@@ -256,6 +261,28 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
                                 "cohesion": cohesion, "friction_angle_deg": friction_angle_deg,
                                 "resolution": resolution, "fidelity": fidelity, "seed": seed,
                                 "fracture_energy": fracture_energy})
+
+
+LEVEL_EXPONENT_BOUNDS = (0.5, 1.0)
+
+
+def level_exponent(its, fracture_energy):
+    """p in BTS ~ sigma_b^p, for step (3). Brittle bonds: 1, exactly (the tests are rate-free and elastic up to
+    each bond's peak). Bonds that soften with a fixed fracture energy G are not: a weaker bond stretches further
+    before it lets go (its softening length grows as G / sigma_b), so the BTS falls less than the bond strength
+    (aD: bonds 2.3 times weaker, BTS 1.7 times lower) and a step of BTS_target / BTS undershoots, again and
+    again. Then p is measured between the last two trials (the BTS corrected for the change of beta by its
+    default sensitivity), if they moved the bond strength by 5 % or more; 1 until then. It is bounded below by
+    0.5: over bU's softening fit it ran from 0.09 between its first two trials to 0.74 between later ones, and a
+    step taken with the first would have overshot its level fourfold."""
+    if not fracture_energy or len(its) < 2:
+        return 1.0
+    a, b = its[-2], its[-1]
+    d_st = math.log(b["bond_tensile_strength"] / a["bond_tensile_strength"])
+    if abs(d_st) < 0.05 or a["bts"] <= 0 or b["bts"] <= 0:
+        return 1.0
+    d_bts = math.log(b["bts"] / a["bts"]) - BTS_SLOPE_BETA * math.log(b["moment_contribution"] / a["moment_contribution"])
+    return min(max(d_bts / d_st, LEVEL_EXPONENT_BOUNDS[0]), LEVEL_EXPONENT_BOUNDS[1])
 
 
 def _ended_by(result):

@@ -66,3 +66,30 @@ def test_bond_friction_fit_moves_the_triaxial_friction_angle_to_the_target():
     assert trials[0]["bond_friction_angle_deg"] == 20.0 and trials[1]["bond_friction_angle_deg"] == 35.0
     assert phis[1] > phis[0] + 2.0, trials
     assert fitted.bond_friction_angle_deg == 35.0 and trials[-1]["friction_angle_deg"] == phis[1]
+
+
+def test_softening_bonds_step_the_level_by_the_measured_exponent():
+    """Brittle bonds scale the BTS in proportion (p = 1, whatever the trials). Bonds that soften at a fixed
+    fracture energy do not, and the level step uses p measured between the last two trials: on a synthetic rock
+    with BTS = sigma_b^0.6 the next trial lands on the target, where a proportional step would land 2.3 times
+    below it in sigma_b."""
+    from demcut.calibrate import level_exponent, LEVEL_EXPONENT_BOUNDS
+
+    def trial(st, beta=0.8):
+        return {"bond_tensile_strength": st, "moment_contribution": beta, "bts": st ** 0.6}
+    its = [trial(4.0), trial(2.0)]
+    assert level_exponent(its, 0.0) == 1.0
+    p = level_exponent(its, 50.0)
+    assert p == pytest.approx(0.6, rel=1e-12)
+    target = 1.0
+    st_next = 2.0 * (target / its[-1]["bts"]) ** (1.0 / p)
+    assert st_next ** 0.6 == pytest.approx(target, rel=1e-12)
+    # too small a move of the bond strength to measure p: proportional
+    assert level_exponent([trial(2.0), trial(2.05)], 50.0) == 1.0
+    # a change of beta alone is not read as a level exponent: its default sensitivity is taken off first
+    from demcut.calibrate import BTS_SLOPE_BETA
+    a = trial(4.0, 0.8)
+    b = {**trial(2.0, 0.5), "bts": 2.0 ** 0.6 * (0.5 / 0.8) ** BTS_SLOPE_BETA}
+    assert level_exponent([a, b], 50.0) == pytest.approx(0.6, rel=1e-12)
+    # a BTS that does not move at all is bounded, not divided by
+    assert level_exponent([trial(4.0), {**trial(2.0), "bts": 4.0 ** 0.6}], 50.0) == LEVEL_EXPONENT_BOUNDS[0]
