@@ -155,9 +155,9 @@ def calibrate(*, density, young, poisson, ucs, bts, cohesion, friction_angle_deg
             u = ucs_test(mat, resolution, fidelity, seed=seed, ucs_guess=ucs, young_guess=young)
             b = brazilian_test(mat, resolution, fidelity, seed=seed, bts_guess=bts, young_guess=young)
             trials.add(it, mat, {**{k: getattr(u, k) for k in ("strength", "young", "n_particles", "wall_s")},
-                                 "ended_by": u.info["ended_by"]},
+                                 "ended_by": _ended_by(u)},
                        {**{k: getattr(b, k) for k in ("strength", "n_particles", "wall_s")},
-                        "ended_by": b.info["ended_by"]})
+                        "ended_by": _ended_by(b)})
         rec = {"iteration": it, "contact_modulus": mat.contact_modulus, "bond_modulus": mat.bond_modulus,
                "moment_contribution": mat.moment_contribution, "bond_range": mat.bond_range,
                "bond_tensile_strength": mat.bond_tensile_strength, "bond_cohesion": mat.bond_cohesion,
@@ -315,7 +315,7 @@ def fit_bond_friction(mat, ucs_model, ucs_target, friction_angle_deg, resolution
         phi = math.degrees(math.asin(min(max((k - 1) / (k + 1), -1.0), 1.0)))
         trials.append({"iteration": f"phi{n}", "bond_friction_angle_deg": mat.bond_friction_angle_deg,
                        "confining_stress": sigma3, "triaxial_peak": r.strength, "k": k, "friction_angle_deg": phi,
-                       "ended_by": r.info["ended_by"], "wall_s": r.wall_s})
+                       "ended_by": _ended_by(r), "wall_s": r.wall_s})
         if best is None or abs(phi - friction_angle_deg) < abs(best[1]["friction_angle_deg"] - friction_angle_deg):
             best = (mat, trials[-1])
         if abs(phi - friction_angle_deg) <= PHI_TOLERANCE_DEG:
