@@ -2,7 +2,8 @@
 jointed end state of benchmarks/fem_joint_cost.py (a coarse indentation of b with joints 20 mm apart, to 4.5 mm):
 the pass with each run's buffer view hoisted and an unsigned element index, the same without the joint law, and
 the rock's stress update (`element_stress`) alone; beside them the whole element loop with the joint elements
-as rock. Each timing is the median of REPEATS calls on copies of the end state. Writes
+as rock. Each timing is the median of REPEATS calls on copies of the end state; every pass's figure includes
+the marking of the joint elements, timed alone as "mark only". Writes
 benchmarks/results/fem_joint_pass.json.
 
     NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/fem_joint_pass.py [repeats, default 100]
@@ -54,6 +55,7 @@ def pass_hoisted(jlist, starts, gblk, jn, u, kconn, kgrad, vol, eprop, prm, kt, 
                 ex.add_nodal_forces(e, kconn, kgrad, vol[e], s00, s11, s22, s01, s02, s12, res)
     return acc
 
+
 @njit(parallel=True, fastmath=FM)
 def stress_only(jlist, starts, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dmc, alive, cause, crack):
     g = starts.shape[0] - 1
@@ -66,8 +68,9 @@ def stress_only(jlist, starts, u, kconn, kgrad, vol, eprop, prm, kt, kc, dmt, dm
             acc += s00
     return acc
 
+
 def main():
-    repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+    repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 100
     study = load_study(HERE.parent / "cases" / "chuanyandong")
     _, material = runner.calibration(study, "b", "fem", "coarse", 0)
     pick, setup, _ = runner.build_inputs(study, femcut, "indentation", "coarse", method="fem")
@@ -78,8 +81,8 @@ def main():
     buf = sim._buffers()
     elo, nlo, nhi, _, _ = sim._blocks(buf.shape[0])
     jblk = (np.searchsorted(elo.astype(np.int64), sim.jlist, side="right") - 1).astype(np.int64)
-    starts = [0] + [j for j in range(1, len(jblk)) if jblk[j] != jblk[j - 1]] + [len(jblk)]
-    starts = np.array(starts, np.int64); gblk = jblk[starts[:-1]]
+    starts = np.concatenate(([0], np.nonzero(np.diff(jblk))[0] + 1, [jblk.size])).astype(np.int64)
+    gblk = jblk[starts[:-1]]
     saved = {k: getattr(sim, k).copy() for k in STATE}
     jl = sim.jlist
     live_j = saved["alive"][jl] == 1
