@@ -15,17 +15,20 @@ from .stats import describe
 
 
 def indentation_against_table4(study, method, fidelity, out_dir, layers=None, seeds=(0,), log=print):
-    """{layer: {sim_kn, sim_ci95_kn, seeds, lab_kn, lab_ci95_kn, rel, inside}} over `layers` (default all)."""
+    """{layer: {sim_kn, sim_ci95_kn, seeds, runs_kn, chipped, lab_kn, lab_ci95_kn, rel, inside}} over `layers`
+    (default all); `chipped` says, run by run, whether a chip came off (if not, its F-max is the curve's maximum)."""
     out = {}
     for layer in layers or list(study.layers):
-        fmax = []
+        fmax, chipped = [], []
         for seed in seeds:
             s = run_test(study, layer, method, "indentation", fidelity, Path(out_dir) / method / layer / f"s{seed}",
                          seed=seed, log=log)
             fmax.append(s["fmax_kn"])
+            chipped.append(bool(s.get("chipped", True)))
         sim = describe(fmax)
         lab = describe([sp.fmax_kn for sp in study.specimens_of(layer)])
         out[layer] = {"sim_kn": sim.mean, "sim_ci95_kn": list(sim.ci95), "seeds": list(seeds), "runs_kn": fmax,
+                      "chipped": chipped,
                       "lab_kn": lab.mean, "lab_ci95_kn": list(lab.ci95), "rel": sim.mean / lab.mean - 1.0,
                       "inside": bool(lab.ci95[0] <= sim.mean <= lab.ci95[1])}
     return out

@@ -2,6 +2,9 @@
 tests/test_fidelity_slow.py in small. At 2 mm grains and elements the models are not expected inside Table 4's
 CI, so these hold them only to the lab's order of magnitude (a factor of 4 either way; on 18 Dec demcut gave
 0.54x and femcut 0.37x the lab's mean for b at smoke) and check that the comparison is made and reported."""
+import json
+from pathlib import Path
+
 from compare.fidelity import format_table4, indentation_against_table4, linear_cuts_against_each_other
 
 
@@ -13,6 +16,9 @@ def test_table4_check_at_smoke(study, tmp_path):
         assert "b:" in text and ("inside" in text or "OUTSIDE" in text)
         assert 0.25 <= c["sim_kn"] / c["lab_kn"] <= 4.0, text
         assert c["inside"] == (c["lab_ci95_kn"][0] <= c["sim_kn"] <= c["lab_ci95_kn"][1])
+        # whether the run chipped comes from its own summary (a run without a chip reports the curve's maximum)
+        summary = json.loads(next(Path(tmp_path, method, "b").glob("s0/result.json")).read_text())
+        assert c["chipped"] == [summary["chipped"]], (c, summary.get("chipped"))
 
 
 def test_cut_agreement_at_smoke(study, tmp_path):
