@@ -37,3 +37,13 @@ def test_femcut_seeds_are_specimens_in_the_reference_case(study, tmp_path):
     runs = check["runs_kn"]
     assert len(runs) == 2 and runs[0] != runs[1], check
     assert abs(check["sim_kn"] - (runs[0] + runs[1]) / 2) < 1e-12, check
+
+
+def test_the_check_says_which_runs_made_no_chip(study, monkeypatch, tmp_path):
+    """A run without a chip reports its curve's maximum as F-max; the check passes on, run by run, which runs
+    those are, so that a fit can leave them out (benchmarks/fem_toughness_lolo.py)."""
+    import compare.fidelity as fidelity
+    summaries = iter([{"fmax_kn": 2.0, "chipped": True}, {"fmax_kn": 4.5, "chipped": False}])
+    monkeypatch.setattr(fidelity, "run_test", lambda *args, **kwargs: next(summaries))
+    check = indentation_against_table4(study, "fem", "coarse", tmp_path, layers=["b"], seeds=(0, 1))["b"]
+    assert check["runs_kn"] == [2.0, 4.5] and check["chipped"] == [True, False], check
