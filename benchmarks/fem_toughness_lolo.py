@@ -21,7 +21,9 @@ out (step 1 for all five, from the kept runs where they exist). Two of them on t
 (under /tmp/rockcut-fem-toughness/<DIR's name>/). `--seeds N` runs each held-out layer over seeds 0..N-1 and
 judges their mean (the fit itself always uses seed 0).
 `predict-shared` fits one K_Ic for every layer instead of one factor k (the toughness does not follow BTS):
-ln K = sum p (ln lab - ln F_0 + p ln K_0) / sum p^2 over the other four, K_0 = 0.145 BTS of each.
+ln K = sum p (ln lab - ln F_0 + p ln K_0) / sum p^2 over the other four, K_0 = 0.145 BTS of each. A layer
+whose run made no chip by the depth limit has no power law and is in none of the sums (the fits then rest on
+fewer layers, and the script says which).
 """
 import argparse
 import dataclasses
